@@ -1,0 +1,120 @@
+"""The resettable-simulator contract every power computation in prcli uses.
+
+A :class:`Game` is a finite-horizon, possibly stochastic Markov game whose states are *values*:
+``transition(state, joint_action)`` is pure (it never mutates ``state``), so a counterfactual step
+is just another call, and "snapshot/restore" is keeping a reference. States must be hashable so
+that exact evaluators can memoise values on them. Rewards are per agent (general sum).
+
+The same contract serves the one-shot matrix games, the coin game, tabular Markov games and (in a
+later issue) the Overcooked kitchens, whose transitions are deterministic.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Hashable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+JointAction = tuple[int, ...]
+
+
+class Outcome(NamedTuple):
+    """One branch of a stochastic transition: probability, next state and every agent's reward."""
+
+    prob: float
+    next_state: Hashable
+    rewards: tuple[float, ...]
+
+
+class Game(ABC):
+    """A finite-horizon Markov game with exact, pure transitions.
+
+    Subclasses set ``name``, ``agents`` and ``horizon`` and implement the abstract methods.
+    ``horizon`` is the maximum number of joint steps in an episode.
+    """
+
+    name: str
+    agents: tuple[str, ...]
+    horizon: int
+
+    @property
+    def num_agents(self) -> int:
+        """Number of players."""
+        return len(self.agents)
+
+    @abstractmethod
+    def action_names(self, agent: int) -> tuple[str, ...]:
+        """Names of ``agent``'s actions; the index of a name is the action id."""
+
+    def num_actions(self, agent: int) -> int:
+        """Size of ``agent``'s discrete action space."""
+        return len(self.action_names(agent))
+
+    @abstractmethod
+    def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
+        """``(probability, state)`` pairs of the start-state distribution."""
+
+    @abstractmethod
+    def transition(self, state: Hashable, joint_action: JointAction) -> Sequence[Outcome]:
+        """All outcomes of one joint step from ``state``; must not mutate ``state``."""
+
+    @abstractmethod
+    def is_terminal(self, state: Hashable) -> bool:
+        """Whether the episode has ended in ``state``."""
+
+    @abstractmethod
+    def observation(self, state: Hashable, agent: int) -> np.ndarray:
+        """``agent``'s float32 observation of ``state``, of shape ``observation_shape(agent)``."""
+
+    @abstractmethod
+    def observation_shape(self, agent: int) -> tuple[int, ...]:
+        """Shape of ``agent``'s observation."""
+
+    def default_policy_probs(self, agent: int, state: Hashable) -> np.ndarray:
+        """The game file's on-policy behaviour for ``agent`` (uniform unless the game says otherwise)."""
+        n = self.num_actions(agent)
+        return np.full(n, 1.0 / n)
+
+    def agent_index(self, agent: str | int) -> int:
+        """Resolve an agent name or index, raising ``PrcliError`` for an unknown one."""
+        from prcli.errors import unknown_choice
+
+        if isinstance(agent, int) or (isinstance(agent, str) and agent.isdigit()):
+            idx = int(agent)
+            if 0 <= idx < self.num_agents:
+                return idx
+            raise unknown_choice("agent", agent, [*self.agents, *map(str, range(self.num_agents))])
+        if agent in self.agents:
+            return self.agents.index(agent)
+        raise unknown_choice("agent", agent, self.agents)
+
+    def action_index(self, agent: int, action: str | int) -> int:
+        """Resolve one of ``agent``'s action names (or ids), raising ``PrcliError`` if unknown."""
+        from prcli.errors import unknown_choice
+
+        names = self.action_names(agent)
+        if isinstance(action, int):
+            if 0 <= action < len(names):
+                return action
+        elif action in names:
+            return names.index(action)
+        raise unknown_choice(f"action for {self.agents[agent]}", action, names)
+
+    # Sampling helpers shared by every game; exact evaluators use ``transition`` directly.
+    def sample_initial(self, rng: np.random.Generator) -> Hashable:
+        """Draw a start state."""
+        dist = self.initial_distribution()
+        k = rng.choice(len(dist), p=np.array([p for p, _ in dist]))
+        return dist[k][1]
+
+    def sample_transition(
+        self, state: Hashable, joint_action: JointAction, rng: np.random.Generator
+    ) -> tuple[Hashable, tuple[float, ...]]:
+        """Draw one outcome of ``transition``; returns ``(next_state, rewards)``."""
+        outcomes = self.transition(state, joint_action)
+        if len(outcomes) == 1:
+            return outcomes[0].next_state, outcomes[0].rewards
+        k = rng.choice(len(outcomes), p=np.array([o.prob for o in outcomes]))
+        return outcomes[k].next_state, outcomes[k].rewards
