@@ -50,7 +50,7 @@ class Solution:
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``prcli solve --json``."""
-        r = lambda x: round(x, 10)  # noqa: E731 - hide float noise from enumeration
+        r = lambda x: round(x, 10) + 0.0  # noqa: E731 - hide float noise from enumeration; no -0.0
         return {
             "game": self.game,
             "ego": self.ego,

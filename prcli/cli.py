@@ -1,0 +1,142 @@
+"""The ``prcli`` command line: a thin shell over the library with one error boundary."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from functools import wraps
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from prcli.errors import PrcliError
+
+app = typer.Typer(
+    help="Power regularisation in cooperative multi-agent RL (Li & Dennis, AAMAS 2023).",
+    no_args_is_help=True,
+    rich_markup_mode="rich",
+    pretty_exceptions_enable=False,
+)
+plot_app = typer.Typer(help="Regenerate figures.", no_args_is_help=True)
+app.add_typer(plot_app, name="plot")
+console = Console()
+err_console = Console(stderr=True)
+F = TypeVar("F", bound=Callable[..., Any])
+
+GameArg = Annotated[str, typer.Argument(help="A game name in envs/ (see `prcli games`) or a path to a game file.")]
+EgoOpt = Annotated[str, typer.Option("--ego", help="Ego agent, by name or index.")]
+AggOpt = Annotated[str, typer.Option("--aggregate", help="Combine power over co-players: mean | max | sum.")]
+GammaOpt = Annotated[float, typer.Option("--gamma", help="Discount on task reward and power, in (0, 1].")]
+
+
+def boundary(fn: F) -> F:
+    """Turn a :class:`PrcliError` into one line on stderr and exit code 2 (no traceback)."""
+
+    @wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except PrcliError as e:
+            err_console.print(f"[bold red]error:[/] {e}", highlight=False, soft_wrap=True)
+            raise typer.Exit(code=2) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+def _check_gamma(gamma: float) -> float:
+    if not 0 < gamma <= 1:
+        raise PrcliError(f"gamma must be in (0, 1], got {gamma}")
+    return gamma
+
+
+@app.command("games")
+@boundary
+def games_cmd() -> None:
+    """List the games in envs/."""
+    from prcli.games import list_games, load_game
+
+    table = Table("name", "type", "agents", "actions", "horizon")
+    for name, path in list_games().items():
+        g = load_game(path)
+        table.add_row(name, type(g).__name__, ", ".join(g.agents),
+                      " × ".join(str(g.num_actions(i)) for i in range(g.num_agents)), str(g.horizon))
+    console.print(table)
+
+
+@app.command("check")
+@boundary
+def check_cmd(game: GameArg) -> None:
+    """Run the conformance checks (PettingZoo parallel_api_test, seeding, pure transitions) on a game."""
+    from prcli.checks import check_game
+    from prcli.games import load_game
+
+    g = load_game(game)
+    try:
+        check_game(g)
+    except AssertionError as e:
+        raise PrcliError(f"{game}: conformance check failed: {e}") from e
+    console.print(f"{g.name}: all conformance checks passed")
+
+
+@app.command("solve")
+@boundary
+def solve_cmd(
+    game: GameArg,
+    lambdas: Annotated[list[float], typer.Option("--lambda", "-l", help="λ values (repeat the option).")],
+    ego: EgoOpt = "0",
+    lambda_max: Annotated[float | None, typer.Option(help="Search switch points in [0, λ_max] (default max(1, λ)).")] = None,
+    aggregate: AggOpt = "mean",
+    gamma: GammaOpt = 1.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables.")] = False,
+) -> None:
+    """Exact task value, power and regularised objective of each pure ego action."""
+    from prcli.games import load_game
+    from prcli.power import check_aggregate
+    from prcli.solve import solve
+
+    sol = solve(load_game(game), lambdas, ego=ego, lambda_max=lambda_max,
+                gamma=_check_gamma(gamma), aggregate=check_aggregate(aggregate))
+    out = sol.to_json()
+    if as_json:
+        sys.stdout.write(json.dumps(out) + "\n")
+        return
+    for res in out["results"]:
+        table = Table("action", "task", "power", "objective", title=f"{out['game']} — ego {out['ego']}, λ = {res['lambda']:g}")
+        for a in sorted(res["actions"], key=lambda a: -a["objective"])[:15]:
+            mark = " ★" if a["name"] == res["best_action"] else ""
+            table.add_row(a["name"] + mark, f"{a['task']:.4g}", f"{a['power']:.4g}", f"{a['objective']:.4g}")
+        if len(res["actions"]) > 15:
+            table.caption = f"top 15 of {len(res['actions'])} actions"
+        console.print(table)
+    switches = ", ".join(f"λ={s['lambda']:.4g}: {s['from']}→{s['to']}" for s in out["switches"]) or "none"
+    console.print(f"best action switches in [0, {out['lambda_max']:g}]: {switches}")
+    console.print(f"non-dominated (task, power) actions: {', '.join(out['pareto'])}")
+
+
+@plot_app.command("payoffs")
+@boundary
+def plot_payoffs_cmd(
+    game: GameArg,
+    ego: EgoOpt = "0",
+    lambda_max: Annotated[float, typer.Option(help="Right end of the λ axis.")] = 1.0,
+    aggregate: AggOpt = "mean",
+    out: Annotated[Path, typer.Option(help="Directory for the PNGs.")] = Path("results/figures"),
+) -> None:
+    """Each action's regularised value vs λ (Fig 2a/2b) and the task-vs-power Pareto frontier (Fig 2c)."""
+    from prcli.games import load_game
+    from prcli.plots import plot_payoffs
+    from prcli.power import check_aggregate
+    from prcli.solve import solve
+
+    sol = solve(load_game(game), [0.0], ego=ego, lambda_max=lambda_max, aggregate=check_aggregate(aggregate))
+    for path in plot_payoffs(sol, out):
+        console.print(f"wrote {path}")
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
