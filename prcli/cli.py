@@ -137,6 +137,27 @@ def plot_payoffs_cmd(
         console.print(f"wrote {path}")
 
 
+@app.command("demo")
+@boundary
+def demo_cmd(
+    out: Annotated[Path, typer.Option(help="Directory for the demo's outputs.")] = Path("results/demo"),
+) -> None:
+    """The small default job: solve the paper's small games exactly and plot them (minutes at most)."""
+    from prcli.games import load_game
+    from prcli.io import atomic_write_json
+    from prcli.plots import plot_payoffs
+    from prcli.solve import solve
+
+    lambdas = [0.0, 0.1, 0.25, 0.5, 0.8]
+    for name, ego in [("attack_defense", "0"), ("larger_attack_defense", "0"), ("coin_division", "P0")]:
+        sol = solve(load_game(name), lambdas, ego=ego)
+        path = atomic_write_json(out / f"solve_{name}.json", sol.to_json())
+        best = ", ".join(f"λ={lam:g}→{sol.best(lam).name}" for lam in lambdas)
+        console.print(f"[bold]{name}[/]: best action {best}; wrote {path}")
+        for fig in plot_payoffs(sol, out / "figures"):
+            console.print(f"  wrote {fig}")
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

@@ -135,6 +135,10 @@ class ExactPower:
         """Power-regularised objective ``U_task + λ U_power`` at ``state`` (Eq. 1)."""
         return self.value(state, ego) + lam * self.power_utility(state, ego)
 
-    def initial(self, fn: Callable[[Hashable], float]) -> float:
-        """Expectation of ``fn`` over the game's start-state distribution."""
-        return sum(p * fn(s) for p, s in self.game.initial_distribution())
+    def initial_value(self, ego: int) -> float:
+        """Task value of ``ego`` in expectation over the start-state distribution."""
+        return math.fsum(p * self.value(s, ego) for p, s in self.game.initial_distribution())
+
+    def initial_power_utility(self, ego: int) -> float:
+        """``U_power`` of ``ego`` in expectation over the start-state distribution."""
+        return math.fsum(p * self.power_utility(s, ego) for p, s in self.game.initial_distribution())

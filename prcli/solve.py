@@ -81,9 +81,7 @@ def action_values(
     out = []
     for a, name in enumerate(game.action_names(ego)):
         ev = ExactPower(game, OverridePolicy(base, ego, a, game.num_actions(ego), starts), gamma, aggregate)
-        task = ev.initial(lambda s: ev.value(s, ego))
-        power = -ev.initial(lambda s: ev.power_utility(s, ego))
-        out.append(ActionValue(name, task, power))
+        out.append(ActionValue(name, ev.initial_value(ego), -ev.initial_power_utility(ego)))
     return out
 
 

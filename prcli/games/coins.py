@@ -2,7 +2,7 @@
 
 | agents | actions | observation | horizon |
 |---|---|---|---|
-| divider ``P0`` + accepters ``P1..P3`` | divider: every allocation of the coins over the bins; accepter: accept/reject per assigned bin | ``(1,)`` zeros | 1 |
+| divider ``P0``, accepters ``P1..P3`` | allocations (divider); accept/reject per own bin | ``(1,)`` zeros | 1 |
 
 The paper's text is ambiguous; prcli reads it as a *simultaneous* one-shot game. The divider's action
 is an allocation of ``coins`` indistinguishable coins over the bins (named ``c0-c1-...``, e.g.
