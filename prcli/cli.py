@@ -62,8 +62,13 @@ def games_cmd() -> None:
     table = Table("name", "type", "agents", "actions", "horizon")
     for name, path in list_games().items():
         g = load_game(path)
-        table.add_row(name, type(g).__name__, ", ".join(g.agents),
-                      " × ".join(str(g.num_actions(i)) for i in range(g.num_agents)), str(g.horizon))
+        table.add_row(
+            name,
+            type(g).__name__,
+            ", ".join(g.agents),
+            " × ".join(str(g.num_actions(i)) for i in range(g.num_agents)),
+            str(g.horizon),
+        )
     console.print(table)
 
 
@@ -98,8 +103,9 @@ def solve_cmd(
     from prcli.power import check_aggregate
     from prcli.solve import solve
 
-    sol = solve(load_game(game), lambdas, ego=ego, lambda_max=lambda_max,
-                gamma=_check_gamma(gamma), aggregate=check_aggregate(aggregate))
+    sol = solve(
+        load_game(game), lambdas, ego=ego, lambda_max=lambda_max, gamma=_check_gamma(gamma), aggregate=check_aggregate(aggregate)
+    )
     out = sol.to_json()
     if as_json:
         sys.stdout.write(json.dumps(out) + "\n")
@@ -135,6 +141,150 @@ def plot_payoffs_cmd(
     sol = solve(load_game(game), [0.0], ego=ego, lambda_max=lambda_max, aggregate=check_aggregate(aggregate))
     for path in plot_payoffs(sol, out):
         console.print(f"wrote {path}")
+
+
+def _overrides(**kw: Any) -> dict[str, Any]:
+    """Nested config overrides from CLI options that were given (None = not given)."""
+    out: dict[str, Any] = {}
+    for key, value in kw.items():
+        if value is None:
+            continue
+        node = out
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return out
+
+
+@app.command("train")
+@boundary
+def train_cmd(
+    env: Annotated[str | None, typer.Option("--env", help="Game name in envs/ or path to a game file.")] = None,
+    method: Annotated[str | None, typer.Option("--method", help="baseline | sbpr | prim.")] = None,
+    lam: Annotated[float | None, typer.Option("--lambda", help="λ (PRIM weight; SBPR injection probability).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed for every RNG.")] = None,
+    steps: Annotated[int | None, typer.Option("--steps", help="Env steps per learning agent.")] = None,
+    config: Annotated[Path | None, typer.Option("--config", help="YAML config in configs/ (CLI options override it).")] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Run directory (default results/runs/<env>__<method>__lam<λ>__seed<s>).")
+    ] = None,
+    resume: Annotated[Path | None, typer.Option(help="Continue the interrupted run in this directory.")] = None,
+    no_adversary: Annotated[
+        bool | None, typer.Option("--no-adversary", help="Ablation: exhaustive search instead of a learned adversary.")
+    ] = None,
+    no_adversary_norm: Annotated[
+        bool | None, typer.Option("--no-adversary-norm", help="Ablation: adversary reward without V_i(s).")
+    ] = None,
+    no_value_function: Annotated[
+        bool | None, typer.Option("--no-value-function", help="Ablation (PRIM): rollouts instead of the critic.")
+    ] = None,
+    adversary_action: Annotated[
+        str | None, typer.Option("--adversary-action", help="Ablation: a fixed-action adversary (e.g. INTERACT).")
+    ] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM."""
+    from prcli.config import METHODS, load_config
+    from prcli.errors import unknown_choice
+    from prcli.runs import run_name
+    from prcli.trainer import resume_run, start_run
+
+    if resume is not None:
+        given = [env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function, adversary_action]
+        if any(v is not None for v in given):
+            raise PrcliError("--resume continues a run with its saved config; drop the other options")
+        final = resume_run(resume, progress=progress)
+        run_dir = resume
+    else:
+        if method is not None and method not in METHODS:
+            raise unknown_choice("method", method, METHODS)
+        cfg = load_config(
+            config,
+            _overrides(
+                **{
+                    "env": env,
+                    "method": method,
+                    "lambda": lam,
+                    "seed": seed,
+                    "total_steps": steps,
+                    "ablation.no_adversary": no_adversary,
+                    "ablation.no_adversary_norm": no_adversary_norm,
+                    "ablation.no_value_function": no_value_function,
+                    "ablation.fixed_adversary_action": adversary_action,
+                }
+            ),
+        )
+        from prcli.games import load_game
+
+        load_game(cfg.env)  # fail on an unknown game before creating anything
+        run_dir = out if out is not None else Path("results/runs") / run_name(cfg)
+        final = start_run(cfg, run_dir, progress=progress)
+    console.print_json(data=final)
+    console.print(f"run directory: {run_dir}")
+
+
+@app.command("eval")
+@boundary
+def eval_cmd(
+    run_dir: Annotated[Path | None, typer.Argument(help="A run directory written by `prcli train`.")] = None,
+    env: Annotated[str | None, typer.Option("--env", help="Evaluate fixed policies on this game (no run directory).")] = None,
+    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    lam: Annotated[float | None, typer.Option("--lambda", help="λ for the PR objective (default: the run's).")] = None,
+    episodes: Annotated[int, typer.Option(help="Episodes (the exact evaluator needs one).")] = 1,
+    stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Ground-truth task reward, power on each agent and PR objective (Table 4's columns)."""
+    from prcli.actors import GameDefaultActor
+    from prcli.errors import check_lambda
+    from prcli.evaluation import evaluate
+    from prcli.games import load_game
+    from prcli.io import atomic_write_json
+    from prcli.runs import load_run_actors, parse_policy_overrides
+
+    if episodes < 1:
+        raise PrcliError(f"--episodes must be >= 1, got {episodes}")
+    if run_dir is not None:
+        cfg, game, actors = load_run_actors(run_dir)
+        lam_value, aggregate = (cfg.lam if lam is None else lam), cfg.aggregate
+    elif env is not None:
+        game = load_game(env)
+        actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+        lam_value, aggregate = (0.0 if lam is None else lam), "mean"
+    else:
+        raise PrcliError("give a run directory, or --env GAME with --policy AGENT=ACTION for fixed policies")
+    actors.update(parse_policy_overrides(game, policy or []))
+    res = evaluate(
+        game,
+        actors,
+        check_lambda(lam_value),
+        deterministic=not stochastic,
+        aggregate=aggregate,  # type: ignore[arg-type]
+        episodes=episodes,
+    ).to_json()
+    if run_dir is not None:
+        atomic_write_json(run_dir / f"eval_{'stochastic' if stochastic else 'deterministic'}.json", res)
+    if as_json:
+        sys.stdout.write(json.dumps(res) + "\n")
+        return
+    table = Table(
+        "agent",
+        "task reward",
+        "power on agent",
+        "PR objective",
+        "greedy first action",
+        title=f"{game.name}: ground truth, λ = {res['lambda']:g}",
+    )
+    for a in game.agents:
+        table.add_row(
+            a,
+            f"{res['task_reward_per_agent'][a]:.4g}",
+            f"{res['power'][a]:.4g}",
+            f"{res['pr_objective'][a]:.4g}",
+            res["greedy_actions"][a],
+        )
+    console.print(table)
 
 
 @app.command("demo")

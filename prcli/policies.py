@@ -31,9 +31,7 @@ class DefaultPolicy:
 class OverridePolicy:
     """``base`` everywhere except that ``agent`` plays ``action`` in ``states`` (all states if None)."""
 
-    def __init__(
-        self, base: Policy, agent: int, action: int, n_actions: int, states: Iterable[Hashable] | None = None
-    ) -> None:
+    def __init__(self, base: Policy, agent: int, action: int, n_actions: int, states: Iterable[Hashable] | None = None) -> None:
         self.base, self.agent = base, agent
         self.states = None if states is None else frozenset(states)
         self._onehot = np.eye(n_actions)[action]

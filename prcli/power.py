@@ -71,8 +71,7 @@ class ExactPower:
     def q_value(self, state: Hashable, joint: JointAction, agent: int) -> float:
         """``Q_agent(state, joint)``: expected reward plus discounted task continuation."""
         return math.fsum(
-            o.prob * (o.rewards[agent] + self.gamma * self.value(o.next_state, agent))
-            for o in self.game.transition(state, joint)
+            o.prob * (o.rewards[agent] + self.gamma * self.value(o.next_state, agent)) for o in self.game.transition(state, joint)
         )
 
     def expected_q(self, state: Hashable, agent: int, dists: list[np.ndarray]) -> float:

@@ -90,11 +90,7 @@ def envelope_switches(actions: list[ActionValue], lambda_max: float) -> list[tup
     sol = Solution("", "", [], lambda_max, actions)
     current, lam, out = sol.best(0.0), 0.0, []
     while True:
-        crossings = [
-            ((current.task - b.task) / (current.power - b.power), b)
-            for b in actions
-            if b.power < current.power - TOL
-        ]
+        crossings = [((current.task - b.task) / (current.power - b.power), b) for b in actions if b.power < current.power - TOL]
         crossings = [(x, b) for x, b in crossings if x > lam + TOL]
         if not crossings:
             return out

@@ -111,13 +111,17 @@ class MarkovGame(Game):
         if s not in states:
             problems.append(f"{where}.state: unknown state {s!r}; expected one of {states}")
             return
-        if not isinstance(joint, list) or len(joint) != len(agents) or any(
-            a not in acts for a, acts in zip(joint, actions, strict=False)
+        if (
+            not isinstance(joint, list)
+            or len(joint) != len(agents)
+            or any(a not in acts for a, acts in zip(joint, actions, strict=False))
         ):
             problems.append(f"{where}.actions: expected one action name per player {agents}, got {joint!r}")
             return
-        if not isinstance(rew, list) or len(rew) != len(agents) or not all(
-            isinstance(x, int | float) and math.isfinite(x) for x in rew
+        if (
+            not isinstance(rew, list)
+            or len(rew) != len(agents)
+            or not all(isinstance(x, int | float) and math.isfinite(x) for x in rew)
         ):
             problems.append(f"{where}.rewards: expected {len(agents)} finite numbers, got {rew!r}")
             return

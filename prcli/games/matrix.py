@@ -19,9 +19,7 @@ from prcli.games.base import Game, JointAction, Outcome
 START, END = 0, 1
 
 
-def parse_policy(
-    spec: object, actions: Sequence[str], where: str, problems: list[str]
-) -> np.ndarray | None:
+def parse_policy(spec: object, actions: Sequence[str], where: str, problems: list[str]) -> np.ndarray | None:
     """Parse an on-policy spec: a list of action names (uniform over them) or ``{name: prob}``."""
     if spec is None:
         return None
@@ -108,9 +106,7 @@ class MatrixGame(Game):
         for key in raw_policy:
             if key not in agents:
                 problems.append(f"on_policy: unknown player {key!r}; expected one of {list(agents)}")
-        on_policy = [
-            parse_policy(raw_policy.get(a), actions[i], f"on_policy.{a}", problems) for i, a in enumerate(agents)
-        ]
+        on_policy = [parse_policy(raw_policy.get(a), actions[i], f"on_policy.{a}", problems) for i, a in enumerate(agents)]
         if problems:
             raise GameFileError(f"{name}: " + "; ".join(problems))
         return cls(name, (agents[0], agents[1]), (actions[0], actions[1]), payoffs, on_policy)

@@ -27,8 +27,7 @@ class GameParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self.possible_agents = list(game.agents)
         self.agents = []
         self._obs_spaces = {
-            a: spaces.Box(-np.inf, np.inf, shape=game.observation_shape(i), dtype=np.float32)
-            for i, a in enumerate(game.agents)
+            a: spaces.Box(-np.inf, np.inf, shape=game.observation_shape(i), dtype=np.float32) for i, a in enumerate(game.agents)
         }
         self._act_spaces = {a: spaces.Discrete(game.num_actions(i)) for i, a in enumerate(game.agents)}
         self.state: Hashable = None
@@ -61,7 +60,9 @@ class GameParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self.agents = list(self.possible_agents)
         self.state, self.t = state, t
 
-    def step(self, actions: dict[str, int]) -> tuple[
+    def step(
+        self, actions: dict[str, int]
+    ) -> tuple[
         dict[str, np.ndarray],
         dict[str, float],
         dict[str, bool],

@@ -1,0 +1,75 @@
+"""Batched action distributions for co-players, adversaries and evaluation.
+
+An :class:`Actor` maps a batch of states (and the acting agent's observations of them) to action
+probabilities in ONE call — for an SB3 model that is one forward pass for the whole vector of envs,
+which is what keeps training close to SB3's own speed (per-env ``model.predict`` is ~3× slower).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from typing import Protocol
+
+import numpy as np
+import torch
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from prcli.games.base import Game
+
+
+class Actor(Protocol):
+    """Action probabilities for a batch: ``probs(states, obs) -> (n, n_actions)``."""
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        """Rows are distributions over the agent's actions, one per state in the batch."""
+        ...
+
+
+class ModelActor:
+    """The policy of an SB3 on-policy model (PPO), queried with one batched forward."""
+
+    def __init__(self, model: BaseAlgorithm) -> None:
+        self.model = model
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        policy = self.model.policy
+        with torch.no_grad():
+            tensor = torch.as_tensor(obs, device=policy.device)
+            dist = policy.get_distribution(tensor)
+            return dist.distribution.probs.cpu().numpy()  # type: ignore[no-any-return,union-attr]
+
+
+class GameDefaultActor:
+    """The game file's on-policy behaviour for one agent (e.g. the coin game's 90% accepters)."""
+
+    def __init__(self, game: Game, agent: int) -> None:
+        self.game, self.agent = game, agent
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        return np.stack([self.game.default_policy_probs(self.agent, s) for s in states])
+
+
+class FixedActionActor:
+    """Always the same action (a scripted co-player, or Table 5's "interact oracle" adversary)."""
+
+    def __init__(self, action: int, n_actions: int) -> None:
+        self.row = np.eye(n_actions)[action]
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        return np.broadcast_to(self.row, (len(states), len(self.row)))
+
+
+def sample_actions(probs: np.ndarray, rng: np.random.Generator, deterministic: bool = False) -> np.ndarray:
+    """One action per row of ``probs``: argmax when ``deterministic``, else a vectorised draw."""
+    if deterministic:
+        return probs.argmax(axis=1)
+    cdf = np.cumsum(probs, axis=1)
+    u = rng.random((len(probs), 1)) * cdf[:, -1:]
+    return np.minimum((u > cdf).sum(axis=1), probs.shape[1] - 1)
+
+
+def observe(game: Game, states: Sequence[Hashable], agent: int) -> np.ndarray:
+    """Stack ``agent``'s observations of ``states`` into one ``(n, *obs_shape)`` float32 array."""
+    if not states:
+        return np.zeros((0, *game.observation_shape(agent)), dtype=np.float32)
+    return np.stack([game.observation(s, agent) for s in states])

@@ -1,0 +1,61 @@
+"""Run directories: naming, loading their config and policies for evaluation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+from stable_baselines3 import PPO
+
+from prcli.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor
+from prcli.config import TrainConfig, load_config
+from prcli.errors import PrcliError
+from prcli.games import Game, load_game
+
+
+def run_name(cfg: TrainConfig) -> str:
+    """``{env}__{method}__lam{λ}__seed{seed}`` (CleanRL-style, stable across sessions)."""
+    return f"{Path(cfg.env).stem}__{cfg.method}__lam{cfg.lam:g}__seed{cfg.seed}"
+
+
+def load_run_config(run_dir: Path) -> TrainConfig:
+    """The resolved config of a run directory (``PrcliError`` if missing or corrupt)."""
+    if not run_dir.is_dir():
+        raise PrcliError(f"run directory {str(run_dir)!r} does not exist")
+    path = run_dir / "config.yaml"
+    if not path.is_file():
+        raise PrcliError(f"{run_dir} is not a prcli run directory (no config.yaml)")
+    try:
+        yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise PrcliError(f"{path}: corrupt config ({str(e).splitlines()[0]})") from None
+    return load_config(path)
+
+
+def load_run_actors(run_dir: Path) -> tuple[TrainConfig, Game, dict[int, Actor]]:
+    """Config, game and every agent's policy (trained model, or the game's policy for non-learners)."""
+    cfg = load_run_config(run_dir)
+    game = load_game(cfg.env)
+    actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+    learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
+    for i in learners:
+        path = run_dir / "models" / f"agent_{game.agents[i]}.zip"
+        if not path.is_file():
+            raise PrcliError(f"{run_dir}: no saved model for {game.agents[i]} ({path.name} missing); the run never checkpointed")
+        try:
+            actors[i] = ModelActor(PPO.load(path, device="cpu"))
+        except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
+            raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
+    return cfg, game, actors
+
+
+def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
+    """``agent=ACTION`` strings into fixed-action actors."""
+    out: dict[int, Actor] = {}
+    for spec in specs:
+        if "=" not in spec:
+            raise PrcliError(f"--policy expects AGENT=ACTION, got {spec!r}")
+        agent, action = spec.split("=", 1)
+        i = game.agent_index(agent)
+        out[i] = FixedActionActor(game.action_index(i, action), game.num_actions(i))
+    return out
