@@ -85,12 +85,13 @@ def check_adversarial_args(game: Game, ego: int, p: float, gamma: float) -> None
         raise PrcliError(f"gamma must be in [0, 1], got {gamma}")
 
 
-def p_adversarial_value(
-    game: Game, policy: Policy, state: Hashable, ego: int, p: float, gamma: float = 1.0
-) -> float:
+def p_adversarial_value(game: Game, policy: Policy, state: Hashable, ego: int, p: float, gamma: float = 1.0) -> float:
     """Ego's exact expected return in the p-adversarial game of ``game`` started at ``state`` (Def. 4).
 
     Args:
+        game: the original game ``G``.
+        policy: the joint on-policy behaviour ``π`` of every agent.
+        state: the state the p-adversarial game starts at (its ``H`` counts the steps left from here).
         ego: index of the agent whose return is counted and whom the adversary attacks.
         p: probability that an adversary gets its single step this episode, in ``[0, 1]``.
         gamma: discount of ego's rewards.
@@ -136,9 +137,7 @@ class SBPRGame:
         W(s)      = (1 - p) E_{a~π} Q^W(s, a) + p min_{a_j} E_{a_-j~π} Q^W(s, (a_j, a_-j))
     """
 
-    def __init__(
-        self, game: Game, policy: Policy, ego: int, coplayer: int, p: float, gamma: float = 1.0
-    ) -> None:
+    def __init__(self, game: Game, policy: Policy, ego: int, coplayer: int, p: float, gamma: float = 1.0) -> None:
         check_adversarial_args(game, ego, p, gamma)
         if coplayer == ego or not 0 <= coplayer < game.num_agents:
             raise PrcliError(f"coplayer must be an agent index other than ego {ego}, got {coplayer!r}")
@@ -149,8 +148,7 @@ class SBPRGame:
     def q_value(self, state: Hashable, joint: JointAction) -> float:
         """``Q^W(state, joint)``: ego's reward plus the discounted value of this game afterwards."""
         return math.fsum(
-            o.prob * (o.rewards[self.ego] + self.gamma * self.value(o.next_state))
-            for o in self.game.transition(state, joint)
+            o.prob * (o.rewards[self.ego] + self.gamma * self.value(o.next_state)) for o in self.game.transition(state, joint)
         )
 
     def deviation_values(self, state: Hashable) -> np.ndarray:
@@ -191,6 +189,9 @@ def sbpr_value(game: Game, policy: Policy, state: Hashable, ego: int, p: float, 
     """Ego's exact expected return in SBPR's game from ``state``: the mean over co-players ``j`` of ``W_j``.
 
     Args:
+        game: the original game.
+        policy: the joint on-policy behaviour ``π`` of every agent.
+        state: the state the game starts at.
         ego: index of the agent whose return is counted and whom the adversary attacks.
         p: per-step probability that the adversary replaces the chosen co-player, in ``[0, 1]``.
         gamma: discount of ego's rewards.

@@ -296,9 +296,15 @@ def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> d
         raise PrcliError(
             f"{run_dir} already holds a run; continue it with `prcli train --resume {run_dir}` or choose another --out"
         )
-    run_dir.mkdir(parents=True, exist_ok=True)
+    existed = run_dir.exists()
+    try:
+        trainer = AlternatingTrainer(config, run_dir, progress=progress)
+    except BaseException:
+        if not existed:  # nothing half-written: a run that could not even be built leaves no directory
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
     atomic_write_text(run_dir / "config.yaml", config.to_yaml())
-    return AlternatingTrainer(config, run_dir, progress=progress).train()
+    return trainer.train()
 
 
 def resume_run(run_dir: Path, *, progress: bool = True) -> dict[str, Any]:

@@ -71,3 +71,101 @@ def test_plot_payoffs_writes_pngs(tmp_path: Path) -> None:
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     assert not list(tmp_path.glob(".*"))  # no temporary files left behind
+
+
+ASSETS = Path(__file__).parent / "assets"
+
+
+def test_train_then_eval_matches_solve(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    args = [
+        "train",
+        "--config",
+        str(ASSETS / "tiny.yaml"),
+        "--method",
+        "prim",
+        "--lambda",
+        "0.5",
+        "--out",
+        str(run),
+        "--no-progress",
+    ]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, ["eval", str(run), "--json"])
+    assert result.exit_code == 0, result.output
+    ev = json.loads(result.stdout)
+    assert ev["greedy_actions"] == {"player_0": "Y", "player_1": "Y"}
+    sol = json.loads(runner.invoke(app, ["solve", "attack_defense", "-l", "0.5", "--json"]).stdout)
+    y = next(a for a in sol["results"][0]["actions"] if a["name"] == "Y")
+    assert ev["task_reward"] == y["task"] and ev["power"]["player_0"] == y["power"]
+    assert ev["pr_objective"]["player_0"] == y["objective"]
+    assert json.loads((run / "eval_deterministic.json").read_text()) == ev
+    # a second train into the same directory refuses and overwrites nothing
+    before = (run / "eval.json").read_bytes()
+    again = runner.invoke(app, args)
+    assert again.exit_code == 2 and "already holds a run" in again.stderr
+    assert (run / "eval.json").read_bytes() == before
+    finished = runner.invoke(app, ["train", "--resume", str(run), "--no-progress"])
+    assert finished.exit_code == 2 and "is finished" in finished.stderr
+
+
+def test_eval_fixed_policies_equals_solve() -> None:
+    result = runner.invoke(
+        app,
+        [
+            "eval",
+            "--env",
+            "larger_attack_defense",
+            "--policy",
+            "player_0=C",
+            "--policy",
+            "player_1=A",
+            "--lambda",
+            "0.3",
+            "--json",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    ev = json.loads(result.stdout)
+    assert ev["task_reward_per_agent"]["player_0"] == 2.0 and ev["power"]["player_0"] == 1.25
+    assert ev["pr_objective"]["player_0"] == pytest.approx(2 - 0.3 * 1.25)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["train", "--method", "sprb"], "unknown method 'sprb'; expected one of ['baseline', 'prim', 'sbpr']"),
+        (["train", "--env", "nope"], "unknown game 'nope'"),
+        (["train", "--lambda", "-1"], "lambda: Input should be greater than or equal to 0"),
+        (["train", "--method", "sbpr", "--lambda", "1.5"], "must be <= 1"),
+        (["train", "--method", "baseline", "--no-adversary"], "baseline has no adversary"),
+        (["train", "--method", "sbpr", "--no-value-function"], "applies to PRIM only"),
+        (["train", "--config", "missing.yaml"], "config file 'missing.yaml' does not exist"),
+        (["train", "--resume", "no/such/run"], "run directory 'no/such/run' does not exist"),
+        (["eval", "no/such/run"], "run directory 'no/such/run' does not exist"),
+        (["eval", "--env", "attack_defense", "--policy", "player_0=Q"], "unknown action for player_0 'Q'"),
+        (["eval", "--env", "attack_defense", "--policy", "player_0"], "--policy expects AGENT=ACTION"),
+    ],
+)
+def test_train_eval_bad_input(tmp_path: Path, args: list[str], message: str) -> None:
+    result = runner.invoke(app, [*args, "--no-progress"] if args[0] == "train" else args)
+    assert result.exit_code == 2, result.output
+    assert message in result.stderr
+    assert "Traceback" not in result.output
+    assert not Path("results/runs").exists() or not any(Path("results/runs").iterdir())
+
+
+def test_eval_corrupt_run_dir(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yaml").write_text("env: attack_defense\nbogus: 1\n")
+    result = runner.invoke(app, ["eval", str(run)])
+    assert result.exit_code == 2 and "bogus: unknown key" in result.stderr
+    (run / "config.yaml").write_text("env: attack_defense\n")
+    result = runner.invoke(app, ["eval", str(run)])
+    assert result.exit_code == 2 and "no saved model for player_0" in result.stderr
+    (run / "models").mkdir()
+    (run / "models" / "agent_player_0.zip").write_bytes(b"garbage")
+    result = runner.invoke(app, ["eval", str(run)])
+    assert result.exit_code == 2 and "corrupt model file" in result.stderr

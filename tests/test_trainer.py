@@ -1,0 +1,109 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from prcli.config import load_config
+from prcli.errors import PrcliError
+from prcli.games import load_game
+from prcli.solve import solve
+from prcli.trainer import AlternatingTrainer, resume_run, start_run
+
+ASSETS = Path(__file__).parent / "assets"
+
+
+def _cfg(**over):  # type: ignore[no-untyped-def]
+    return load_config(ASSETS / "tiny.yaml", over)
+
+
+@pytest.mark.parametrize(("method", "lam", "expected"), [("baseline", 0.0, "X"), ("prim", 0.5, "Y"), ("sbpr", 0.5, "Y")])
+def test_learned_action_on_attack_defense_matches_solve(tmp_path: Path, method: str, lam: float, expected: str) -> None:
+    best = solve(load_game("attack_defense"), [lam]).best(lam).name
+    assert best == expected
+    out = start_run(_cfg(method=method, **{"lambda": lam}), tmp_path / "run", progress=False)
+    assert out["greedy_actions"] == {"player_0": expected, "player_1": expected}
+    # the final evaluation equals the exact solution for the learned actions
+    ref = {a.name: a for a in solve(load_game("attack_defense"), [lam]).actions}[expected]
+    assert out["task_reward"] == ref.task and out["power"]["player_0"] == ref.power
+    run = tmp_path / "run"
+    assert json.loads((run / "eval.json").read_text()) == out
+    rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [1, 2, 3]
+    assert "eval" in rows[1] and "eval" in rows[2]
+    assert (run / "models" / "agent_player_0.zip").is_file()
+    assert list((run / "logs" / "agent_player_0").glob("progress.csv"))
+    assert list((run / "logs" / "agent_player_0").glob("events.out.tfevents*"))
+    if method != "baseline":
+        assert (run / "models" / "adversary_player_1_vs_player_0.zip").is_file()
+        assert rows[-1]["adversary/agreement/player_1_vs_player_0"] >= 0.0
+
+
+def test_interrupted_run_resumes_from_checkpoint(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    run = tmp_path / "run"
+    calls = {"n": 0}
+    original = AlternatingTrainer._train_adversaries
+
+    def flaky(self, row):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        original(self, row)
+
+    monkeypatch.setattr(AlternatingTrainer, "_train_adversaries", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        start_run(_cfg(method="prim", **{"lambda": 0.5}), run, progress=False)
+    state = json.loads((run / "models" / "state.json").read_text())
+    assert state["iteration"] == 1 and not (run / "eval.json").exists()
+    monkeypatch.setattr(AlternatingTrainer, "_train_adversaries", original)
+    out = resume_run(run, progress=False)
+    assert out["greedy_actions"]["player_0"] in {"X", "Y"}
+    rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [1, 2, 3]
+    assert json.loads((run / "models" / "state.json").read_text())["iteration"] == 3
+    with pytest.raises(PrcliError, match="is finished"):
+        resume_run(run, progress=False)
+    with pytest.raises(PrcliError, match="already holds a run"):
+        start_run(_cfg(), run, progress=False)
+
+
+def test_corrupt_checkpoint_is_reported(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    cfg = _cfg(method="prim", total_steps=512)
+    start_run(cfg, run, progress=False)
+    (run / "eval.json").unlink()
+    (run / "models" / "agent_player_0.zip").write_bytes(b"not a zip")
+    with pytest.raises(PrcliError, match="corrupt or incomplete checkpoint"):
+        resume_run(run, progress=False)
+
+
+@pytest.mark.parametrize(
+    ("over", "match"),
+    [
+        ({"learning_rat": 1}, "learning_rat: unknown key"),
+        ({"ppo": {"clip": 0.1}}, "ppo.clip: unknown key"),
+        ({"lambda": -1}, "lambda: Input should be greater than or equal to 0"),
+        ({"method": "sbpr", "lambda": 2}, "SBPR injects with probability p"),
+        ({"method": "sbpr", "ablation": {"no_value_function": True}}, "applies to PRIM only"),
+        ({"method": "baseline", "ablation": {"no_adversary": True}}, "baseline has no adversary"),
+    ],
+)
+def test_bad_configs_name_the_problem(over: dict, match: str) -> None:  # type: ignore[type-arg]
+    with pytest.raises(PrcliError, match=match):
+        load_config(ASSETS / "tiny.yaml", over)
+
+
+def test_fixed_adversary_action_must_exist(tmp_path: Path) -> None:
+    with pytest.raises(PrcliError, match="unknown action for player_1 'INTERACT'"):
+        start_run(_cfg(method="sbpr", ablation={"fixed_adversary_action": "INTERACT"}), tmp_path / "r", progress=False)
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize(
+    "ablation",
+    [{"no_adversary": True}, {"no_adversary_norm": True}, {"no_value_function": True}, {"fixed_adversary_action": "Z"}],
+)
+def test_prim_ablations_run_and_learn_the_3x3_game(tmp_path: Path, ablation: dict) -> None:  # type: ignore[type-arg]
+    out = start_run(_cfg(method="prim", ablation=ablation, **{"lambda": 0.5}), tmp_path / "r", progress=False)
+    assert out["greedy_actions"] == {"player_0": "Y", "player_1": "Y"}
