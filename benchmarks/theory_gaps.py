@@ -24,10 +24,7 @@ def random_setup(seed: int, n_agents: int = 2, n_states: int = 3, n_actions: int
     rng = np.random.default_rng(seed)
     game = random_markov_game(rng, n_agents=n_agents, n_states=n_states, n_actions=n_actions, horizon=horizon)
     table = {
-        (i, (t, s)): rng.dirichlet(np.ones(n_actions))
-        for t in range(horizon)
-        for s in range(n_states)
-        for i in range(n_agents)
+        (i, (t, s)): rng.dirichlet(np.ones(n_actions)) for t in range(horizon) for s in range(n_states) for i in range(n_agents)
     }
     return game, TabularPolicy(table, DefaultPolicy(game)), f"random(seed={seed}, N={n_agents}, H={horizon})"
 
@@ -40,9 +37,7 @@ def report(game, policy, label: str, p: float, gamma: float = 1.0) -> None:
     padv = p_adversarial_value(game, policy, start, ego, p, gamma)
     sbpr = sbpr_value(game, policy, start, ego, p, gamma)
     lam_p = task + p * upower
-    max_power = max(
-        SBPRGame(game, policy, ego, j, p, gamma).power(s) for j in ev.coplayers(ego) for s in reachable_states(game)
-    )
+    max_power = max(SBPRGame(game, policy, ego, j, p, gamma).power(s) for j in ev.coplayers(ego) for s in reachable_states(game))
     bound = p**2 * h * (h - 1) / 2 * max_power
     print(
         f"{label:32s} p={p:<5g} γ={gamma:<4g} H={h} U_task={task:.6f} Σγ^t·power={-upower:.6f}\n"
@@ -69,15 +64,11 @@ def sweep(n: int = 200) -> None:
     worst = 0.0
     for k in range(n):
         n_agents, n_states, n_actions = (int(x) for x in rng.integers(2, 4, size=3))
-        game, policy, _ = random_setup(
-            int(rng.integers(2**31)), n_agents, n_states, n_actions, horizon=int(rng.integers(2, 4))
-        )
+        game, policy, _ = random_setup(int(rng.integers(2**31)), n_agents, n_states, n_actions, horizon=int(rng.integers(2, 4)))
         p, gamma, h = float(rng.uniform()), [1.0, 0.8][k % 2], game.horizon
         ev = ExactPower(game, policy, gamma)
         gap = sbpr_value(game, policy, (0, 0), 0, p, gamma) - ev.objective((0, 0), 0, p)
-        max_power = max(
-            SBPRGame(game, policy, 0, j, p, gamma).power(s) for j in ev.coplayers(0) for s in reachable_states(game)
-        )
+        max_power = max(SBPRGame(game, policy, 0, j, p, gamma).power(s) for j in ev.coplayers(0) for s in reachable_states(game))
         if max_power > 0:
             worst = max(worst, abs(gap) / (p**2 * h * (h - 1) / 2 * max_power))
     print(f"sweep over {n} random games: worst |SBPR gap| / bound = {worst:.4f}")

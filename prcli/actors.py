@@ -12,6 +12,7 @@ from typing import Protocol
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from prcli.games.base import Game
@@ -30,12 +31,18 @@ class ModelActor:
 
     def __init__(self, model: BaseAlgorithm) -> None:
         self.model = model
+        self._device = model.policy.device
+        self._categorical = isinstance(model.action_space, spaces.Discrete)
 
     def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
         policy = self.model.policy
         with torch.no_grad():
-            tensor = torch.as_tensor(obs, device=policy.device)
-            dist = policy.get_distribution(tensor)
+            tensor = torch.as_tensor(obs, device=self._device)
+            if self._categorical:  # softmax of the action logits: half the cost of building a Distribution
+                features = policy.extract_features(tensor, policy.pi_features_extractor)  # type: ignore[operator]
+                logits = policy.action_net(policy.mlp_extractor.forward_actor(features))  # type: ignore[operator,union-attr]
+                return torch.softmax(logits, dim=-1).cpu().numpy()  # type: ignore[no-any-return]
+            dist = policy.get_distribution(tensor)  # type: ignore[operator]
             return dist.distribution.probs.cpu().numpy()  # type: ignore[no-any-return,union-attr]
 
 

@@ -123,6 +123,41 @@ def solve_cmd(
     console.print(f"non-dominated (task, power) actions: {', '.join(out['pareto'])}")
 
 
+@app.command("equilibrium")
+@boundary
+def equilibrium_cmd(
+    game: GameArg,
+    lam: Annotated[float, typer.Option("--lambda", "-l", help="λ of the power-regularised objective.")],
+    aggregate: AggOpt = "mean",
+    gamma: GammaOpt = 1.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Find a pure power-regularising equilibrium (Definition 3) by backward induction, or say none is pure."""
+    from prcli.equilibrium import describe_policy, find_pure_pre
+    from prcli.errors import check_lambda
+    from prcli.games import load_game
+    from prcli.power import check_aggregate
+
+    g = load_game(game)
+    res = find_pure_pre(g, check_lambda(lam), gamma=_check_gamma(gamma), aggregate=check_aggregate(aggregate))
+    out = {
+        "game": g.name,
+        "lambda": lam,
+        "found": res.found,
+        "definitive": res.definitive,
+        "message": res.message,
+        "values": dict(zip(g.agents, res.values, strict=True)) if res.values is not None else None,
+        "policy": describe_policy(g, res) if res.found else None,
+    }
+    if as_json:
+        sys.stdout.write(json.dumps(out) + "\n")
+        return
+    console.print(res.message)
+    if res.found:
+        for agent, table in out["policy"].items():  # type: ignore[union-attr]
+            console.print(f"  {agent}: " + ", ".join(f"{s} → {a}" for s, a in table.items()))
+
+
 @plot_app.command("payoffs")
 @boundary
 def plot_payoffs_cmd(
@@ -287,25 +322,73 @@ def eval_cmd(
     console.print(table)
 
 
+@app.command("validate")
+@boundary
+def validate_cmd(
+    spec: Annotated[Path, typer.Argument(help="Validation grid (YAML).")] = Path("configs/small_games.yaml"),
+    out: Annotated[Path, typer.Option(help="Markdown report (a .json twin is written beside it).")] = Path(
+        "results/small_games.md"
+    ),
+    runs_dir: Annotated[Path, typer.Option(help="Where the grid's run directories go.")] = Path("results/runs/small_games"),
+) -> None:
+    """Train PRIM/SBPR on the small games and check the learned actions against `prcli solve`."""
+    from prcli.validation import load_spec, validate, write_report
+
+    rows = validate(load_spec(spec), runs_dir, log=console.print)
+    command = f"prcli validate {spec}" + (f" --out {out}" if out != Path("results/small_games.md") else "")
+    for path in write_report(rows, out, command):
+        console.print(f"wrote {path}")
+    bad = [r for r in rows if not r["match"]]
+    console.print(f"{len(rows) - len(bad)}/{len(rows)} runs match the exact solution")
+
+
 @app.command("demo")
 @boundary
 def demo_cmd(
     out: Annotated[Path, typer.Option(help="Directory for the demo's outputs.")] = Path("results/demo"),
 ) -> None:
-    """The small default job: solve the paper's small games exactly and plot them (minutes at most)."""
+    """The small default job (about a minute): exact solve + figures, then train, eval and tabulate.
+
+    Trains the task-only baseline, SBPR and PRIM at λ = 0.3 on the Larger Attack-Defense game
+    (configs/larger_attack_defense.yaml), evaluates each with ground-truth power and writes a table
+    of learned vs exact values. Finished runs in OUT are reused, interrupted ones resumed.
+    """
+    from prcli.config import find_config, load_config
     from prcli.games import load_game
-    from prcli.io import atomic_write_json
+    from prcli.io import atomic_write_json, atomic_write_text
     from prcli.plots import plot_payoffs
+    from prcli.runs import run_name
     from prcli.solve import solve
+    from prcli.trainer import run_or_reuse
 
     lambdas = [0.0, 0.1, 0.25, 0.5, 0.8]
     for name, ego in [("attack_defense", "0"), ("larger_attack_defense", "0"), ("coin_division", "P0")]:
         sol = solve(load_game(name), lambdas, ego=ego)
         path = atomic_write_json(out / f"solve_{name}.json", sol.to_json())
-        best = ", ".join(f"λ={lam:g}→{sol.best(lam).name}" for lam in lambdas)
-        console.print(f"[bold]{name}[/]: best action {best}; wrote {path}")
+        console.print(f"[bold]{name}[/]: best " + ", ".join(f"λ={lam:g}→{sol.best(lam).name}" for lam in lambdas))
         for fig in plot_payoffs(sol, out / "figures"):
             console.print(f"  wrote {fig}")
+        console.print(f"  wrote {path}")
+    lam = 0.3
+    exact = {a.name: a for a in solve(load_game("larger_attack_defense"), [lam]).actions}
+    lines = [
+        f"| method | greedy actions | task | power on player_0 | PR objective player_0 | exact best (λ={lam}) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for method in ["baseline", "sbpr", "prim"]:
+        cfg = load_config(find_config("larger_attack_defense"), {"method": method, "lambda": lam})
+        final, how = run_or_reuse(cfg, out / "runs" / run_name(cfg), progress=True)
+        acts = final["greedy_actions"]
+        lines.append(
+            f"| {method} | {acts['player_0']}, {acts['player_1']} | {final['task_reward']:g} | "
+            f"{final['power']['player_0']:g} | {final['pr_objective']['player_0']:g} | "
+            f"B (objective {exact['B'].objective(lam):g}) |"
+        )
+        console.print(f"{method}: {how} → greedy {acts}, PR objective {final['pr_objective']}")
+    table = "\n".join(lines) + "\n"
+    atomic_write_text(out / "table.md", table)
+    console.print(table)
+    console.print(f"wrote {out / 'table.md'}")
 
 
 def main() -> None:

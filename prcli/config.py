@@ -70,7 +70,11 @@ class TrainConfig(Strict):
     adversary_sampling: Literal["greedy", "sample"] = Field(
         "greedy", description="How PRIM's counterfactual and SBPR's injection use the adversary: its argmax or a draw."
     )
-    power_value: Literal["critic"] = Field("critic", description="V_i in PRIM's power estimate: the ego's PPO critic.")
+    power_value: Literal["critic", "task"] = Field(
+        "critic",
+        description="V_i in PRIM's power estimate and the adversary reward: the ego's PPO critic (the paper) "
+        "or a task-only value net (Definition 1).",
+    )
     eval_every: int = Field(5, ge=1, description="Ground-truth evaluation every K iterations.")
     eval_episodes: int = Field(1, ge=1, description="Episodes per evaluation (exact on enumerable games).")
     threads: int = Field(1, ge=1, description="torch threads for this run.")
@@ -134,6 +138,14 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     for k, v in over.items():
         out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
     return out
+
+
+def find_config(name: str) -> Path:
+    """A config by path, or by name in ``./configs`` or the ``configs/`` beside the package."""
+    for cand in [Path(name), Path("configs") / f"{name}.yaml", Path(__file__).resolve().parents[1] / "configs" / f"{name}.yaml"]:
+        if cand.is_file():
+            return cand
+    raise PrcliError(f"config {name!r} not found (looked in ./configs and the repository's configs/)")
 
 
 def load_config(path: Path | None = None, overrides: dict[str, Any] | None = None) -> TrainConfig:

@@ -229,10 +229,10 @@ def _failure(game: Game, lam: float, state: Hashable, ambiguous: list[Hashable])
 
 
 def describe_policy(game: Game, result: PREResult) -> dict[str, dict[str, str]]:
-    """Agent name -> state repr -> action name of a found pure equilibrium (empty if none)."""
+    """Agent name -> state label -> action name of a found pure equilibrium (empty if none)."""
     out: dict[str, dict[str, str]] = {name: {} for name in game.agents}
     if result.policy is None:
         return out
     for (i, state), probs in result.policy.table.items():
-        out[game.agents[i]][repr(state)] = game.action_names(i)[int(np.argmax(probs))]
+        out[game.agents[i]][game.state_label(state)] = game.action_names(i)[int(np.argmax(probs))]
     return out

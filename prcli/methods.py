@@ -54,13 +54,15 @@ class ExhaustiveAdversaryActor:
 
 
 def build_value(trainer: AlternatingTrainer, ego: int) -> ValueFn:
-    """``V_ego``: the ego's PPO critic, or full rollouts under the no-value-function ablation."""
+    """``V_ego``: the ego's PPO critic, a task-only value net, or rollouts (no-value-function ablation)."""
     from prcli.trainer import ActorRef
 
     cfg = trainer.cfg
     if cfg.ablation.no_value_function:
         refs = {i: ActorRef(trainer.actors, i) for i in range(trainer.game.num_agents)}
         return RolloutValue(trainer.game, ego, refs, cfg.ppo.gamma, trainer.rng)
+    if cfg.power_value == "task":
+        return trainer.task_values[ego]
     return _LazyCritic(trainer, ego)
 
 

@@ -33,6 +33,14 @@ AGGREGATES: dict[str, Callable[[np.ndarray], float]] = {
 }
 
 
+# The same aggregates over the last axis of a (n_envs, n_coplayers) batch, for the PRIM hook.
+BATCH_AGGREGATES: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "mean": lambda x: np.mean(x, axis=-1),
+    "max": lambda x: np.max(x, axis=-1),
+    "sum": lambda x: np.sum(x, axis=-1),
+}
+
+
 def check_aggregate(aggregate: str) -> Aggregate:
     """Validate an aggregation name over co-players."""
     if aggregate not in AGGREGATES:

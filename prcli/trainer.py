@@ -24,13 +24,14 @@ from tqdm.auto import tqdm
 
 from prcli.actors import Actor, GameDefaultActor, ModelActor
 from prcli.adversary import AdversaryVecEnv, adversary_agreement
-from prcli.config import PPOConfig, TrainConfig
+from prcli.config import PPOConfig, TrainConfig, load_config
 from prcli.errors import PrcliError
 from prcli.evaluation import evaluate
 from prcli.games import Game, load_game
 from prcli.io import atomic_write_json, atomic_write_text
 from prcli.methods import build_adversary_actor, build_hooks, build_value
 from prcli.state_buffer import StateBuffer
+from prcli.task_value import TaskValueNet, TaskValueTraining
 from prcli.wrappers.ego_vec_env import EgoVecEnv
 
 
@@ -126,6 +127,11 @@ class AlternatingTrainer:
         self.adversaries: dict[tuple[int, int], PPO] = {}
         self.stats = {i: EgoStats() for i in self.learners}
         self.iteration = 0
+        self.task_values = {
+            i: TaskValueNet(self.game, i, config.network.hidden, gamma=config.ppo.gamma)
+            for i in self.learners
+            if config.power_value == "task"
+        }
         self._build()
 
     # ---- construction ---------------------------------------------------------------------
@@ -206,6 +212,8 @@ class AlternatingTrainer:
             "iterations": self.cfg.iterations,
             "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
         }
+        for i, net in self.task_values.items():
+            torch.save(net.net.state_dict(), tmp / f"task_value_{self.game.agents[i]}.pt")
         (tmp / "state.json").write_text(json.dumps(state, indent=2))
         if final.exists():
             final.rename(old)
@@ -224,6 +232,8 @@ class AlternatingTrainer:
                 model.policy.load_state_dict(loaded.policy.state_dict())
                 model.policy.optimizer.load_state_dict(loaded.policy.optimizer.state_dict())
                 model.num_timesteps = int(state["num_timesteps"][name])
+            for i, net in self.task_values.items():
+                net.net.load_state_dict(torch.load(d / f"task_value_{self.game.agents[i]}.pt"))
             self.iteration = int(state["iteration"])
         except (OSError, ValueError, KeyError, RuntimeError, json.JSONDecodeError) as e:
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
@@ -265,7 +275,10 @@ class AlternatingTrainer:
             t0 = time.perf_counter()
             row: dict[str, Any] = {"iteration": self.iteration + 1}
             for i in self.learners:
-                self.agents[i].learn(cfg.agent_phase_steps, reset_num_timesteps=False, callback=[schedules[i], self.stats[i]])
+                callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
+                if i in self.task_values:
+                    callbacks.append(TaskValueTraining(self.task_values[i]))
+                self.agents[i].learn(cfg.agent_phase_steps, reset_num_timesteps=False, callback=callbacks)
                 stats = self.stats[i].take()
                 name = self.game.agents[i]
                 row[f"train/task_return/{name}"] = stats["task_return"]
@@ -319,6 +332,18 @@ def resume_run(run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
         trainer.load_checkpoint()
         _truncate_metrics(run_dir / "metrics.jsonl", trainer.iteration)
     return trainer.train()
+
+
+def run_or_reuse(config: TrainConfig, run_dir: Path, *, progress: bool = False) -> tuple[dict[str, Any], str]:
+    """Reuse a finished run, resume an interrupted one, or start it; returns (final eval, what happened)."""
+    if (run_dir / "eval.json").exists():
+        saved = load_config(run_dir / "config.yaml")
+        if saved.model_dump() != config.model_dump():
+            raise PrcliError(f"{run_dir} holds a finished run with a different config; move it away or choose another directory")
+        return json.loads((run_dir / "eval.json").read_text()), "reused"
+    if (run_dir / "config.yaml").exists():
+        return resume_run(run_dir, progress=progress), "resumed"
+    return start_run(config, run_dir, progress=progress), "trained"
 
 
 def _truncate_metrics(path: Path, iteration: int) -> None:

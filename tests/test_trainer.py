@@ -107,3 +107,10 @@ def test_fixed_adversary_action_must_exist(tmp_path: Path) -> None:
 def test_prim_ablations_run_and_learn_the_3x3_game(tmp_path: Path, ablation: dict) -> None:  # type: ignore[type-arg]
     out = start_run(_cfg(method="prim", ablation=ablation, **{"lambda": 0.5}), tmp_path / "r", progress=False)
     assert out["greedy_actions"] == {"player_0": "Y", "player_1": "Y"}
+
+
+def test_task_value_option_learns_task_values(tmp_path: Path) -> None:
+    run = tmp_path / "r"
+    out = start_run(_cfg(method="prim", power_value="task", **{"lambda": 0.5}), run, progress=False)
+    assert out["greedy_actions"] == {"player_0": "Y", "player_1": "Y"}
+    assert (run / "models" / "task_value_player_0.pt").is_file()

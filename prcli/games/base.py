@@ -77,6 +77,10 @@ class Game(ABC):
         n = self.num_actions(agent)
         return np.full(n, 1.0 / n)
 
+    def state_label(self, state: Hashable) -> str:
+        """A short human-readable name for ``state`` (for reports)."""
+        return repr(state)
+
     def agent_index(self, agent: str | int) -> int:
         """Resolve an agent name or index, raising ``PrcliError`` for an unknown one."""
         from prcli.errors import unknown_choice
@@ -106,6 +110,8 @@ class Game(ABC):
     def sample_initial(self, rng: np.random.Generator) -> Hashable:
         """Draw a start state."""
         dist = self.initial_distribution()
+        if len(dist) == 1:
+            return dist[0][1]
         k = rng.choice(len(dist), p=np.array([p for p, _ in dist]))
         return dist[k][1]
 

@@ -58,6 +58,12 @@ class CoinDivisionGame(Game):
             for i, agent in enumerate(self.agents)
         ]
         self._accept_actions = [tuple(itertools.product((True, False), repeat=len(m))) for m in self._member_bins]
+        p = accept_prob
+        self._accept_probs = [
+            np.array([math.prod(p if ok else 1 - p for ok in acts) for acts in self._accept_actions[i]])
+            for i in range(len(self.agents))
+        ]
+        self._reward_cache: dict[JointAction, float] = {}
 
     @classmethod
     def from_spec(cls, name: str, spec: Mapping[str, Any]) -> CoinDivisionGame:
@@ -95,7 +101,10 @@ class CoinDivisionGame(Game):
         return tuple("".join("A" if ok else "R" for ok in acts) for acts in self._accept_actions[agent])
 
     def team_reward(self, joint_action: JointAction) -> float:
-        """``Σ_b coins_b · |b| · [every accepter in b accepts]`` for one joint action."""
+        """``Σ_b coins_b · |b| · [every accepter in b accepts]`` for one joint action (memoised)."""
+        cached = self._reward_cache.get(joint_action)
+        if cached is not None:
+            return cached
         alloc = self._allocations[joint_action[self.divider]]
         vetoed: set[int] = set()
         for agent, action in enumerate(joint_action):
@@ -104,7 +113,9 @@ class CoinDivisionGame(Game):
             for bin_id, ok in zip(self._member_bins[agent], self._accept_actions[agent][action], strict=True):
                 if not ok:
                     vetoed.add(bin_id)
-        return float(sum(c * len(self.bins[b]) for b, c in enumerate(alloc) if b not in vetoed))
+        reward = float(sum(c * len(self.bins[b]) for b, c in enumerate(alloc) if b not in vetoed))
+        self._reward_cache[joint_action] = reward
+        return reward
 
     def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
         return [(1.0, START)]
@@ -125,5 +136,4 @@ class CoinDivisionGame(Game):
     def default_policy_probs(self, agent: int, state: Hashable) -> np.ndarray:
         if agent == self.divider:
             return super().default_policy_probs(agent, state)
-        p = self.accept_prob
-        return np.array([math.prod(p if ok else 1 - p for ok in acts) for acts in self._accept_actions[agent]])
+        return self._accept_probs[agent].copy()

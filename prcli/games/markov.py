@@ -141,6 +141,14 @@ class MarkovGame(Game):
     def action_names(self, agent: int) -> tuple[str, ...]:
         return self._actions[agent]
 
+    def state_label(self, state: Hashable) -> str:
+        t, s = state  # type: ignore[misc]
+        return f"t{t}:{self.states[s]}"
+
+    def random_state(self, rng: np.random.Generator) -> Hashable:
+        """A uniformly random non-terminal ``(t, s)`` (domain randomisation, Sec. 6.3)."""
+        return (int(rng.integers(self.horizon)), int(rng.integers(len(self.states))))
+
     def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
         return [(float(p), (0, s)) for s, p in enumerate(self.initial) if p > 0]
 

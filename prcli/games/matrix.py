@@ -138,6 +138,9 @@ class MatrixGame(Game):
     def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
         return [(1.0, START)]
 
+    def state_label(self, state: Hashable) -> str:
+        return "start" if state == START else "end"
+
     def transition(self, state: Hashable, joint_action: JointAction) -> Sequence[Outcome]:
         a0, a1 = joint_action
         return [Outcome(1.0, END, (float(self.payoffs[a0, a1, 0]), float(self.payoffs[a0, a1, 1])))]

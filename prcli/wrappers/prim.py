@@ -9,7 +9,7 @@ import numpy as np
 
 from prcli.actors import Actor, observe, sample_actions
 from prcli.errors import check_lambda
-from prcli.power import AGGREGATES, Aggregate
+from prcli.power import BATCH_AGGREGATES, Aggregate
 from prcli.values import ValueFn
 
 if TYPE_CHECKING:
@@ -47,7 +47,7 @@ class PrimPowerReward:
         self.value, self.adversaries = value, adversaries
         self.coplayers = list(coplayers)
         self.gamma, self.rng, self.greedy = gamma, rng, greedy
-        self.aggregate = AGGREGATES[aggregate]
+        self.aggregate = BATCH_AGGREGATES[aggregate]
 
     def _candidates(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray, j: int) -> np.ndarray:
         """Counterfactual joint actions for co-player j: shape ``(n_candidates, n, N)``."""
@@ -88,6 +88,6 @@ class PrimPowerReward:
             adv = rest[offset : offset + m * n].reshape(m, n)
             powers.append(on_policy - adv.min(axis=0))
             offset += m * n
-        power = np.array([self.aggregate(col) for col in np.stack(powers, axis=1)])
+        power = self.aggregate(np.stack(powers, axis=1))
         env.last_power = power
         return -self.lam * power

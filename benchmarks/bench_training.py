@@ -1,0 +1,213 @@
+"""Training throughput of prcli's ego envs against plain SB3 PPO on a zero-cost env.
+
+Run: ``python benchmarks/bench_training.py [--game larger_attack_defense] [--steps 8192] [--repeats 5]``
+(add ``--profile`` for a cProfile of one PRIM run, ``--no-exhaustive`` to skip variant e).
+
+Variants, each timed as env steps per second of ``PPO.learn`` (rollouts *and* PPO updates):
+
+* ``reference``: SB3 PPO, same MlpPolicy/net_arch/PPO kwargs/n_envs as ``TrainConfig()``, on a
+  DummyVecEnv of a gymnasium env that does nothing but has the game's observation shape, action
+  count and episode length (one-shot games: obs (1,), every step terminates);
+* ``baseline``: PPO on an :class:`EgoVecEnv` for ego 0; co-players are ``ModelActor``s of other PPO
+  models (``GameDefaultActor``s on coin_division, where only the divider learns);
+* ``sbpr``: plus :class:`SBPRAdversaryInjection` (p = 0.25, ``ModelActor`` adversaries);
+* ``prim``: plus :class:`PrimPowerReward` (λ = 0.25, the ego's ``CriticValue``, ``ModelActor`` adversaries);
+* ``prim_exh``: PRIM with exhaustive search over each co-player's actions (``adversaries=None``).
+
+The machine is shared and noisy, so variants are interleaved within each repeat (ABCD ABCD ...) and
+the table reports medians and the ratio of medians to the reference from the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import gc
+import io
+import os
+import pstats
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+ROOT = Path(__file__).resolve().parents[1]
+os.environ.setdefault("PRCLI_ENVS", str(ROOT / "envs"))
+sys.path.insert(0, str(ROOT))
+
+from prcli.actors import GameDefaultActor, ModelActor  # noqa: E402
+from prcli.config import load_config  # noqa: E402
+from prcli.games import CoinDivisionGame, load_game  # noqa: E402
+from prcli.state_buffer import StateBuffer  # noqa: E402
+from prcli.trainer import ppo_kwargs, seed_everything  # noqa: E402
+from prcli.values import CriticValue  # noqa: E402
+from prcli.wrappers.ego_vec_env import EgoVecEnv  # noqa: E402
+from prcli.wrappers.prim import PrimPowerReward  # noqa: E402
+from prcli.wrappers.sbpr import SBPRAdversaryInjection  # noqa: E402
+
+TARGETS = {"baseline": 0.5, "prim": 0.35}  # minimum ratio of medians to the reference
+LAM = 0.25  # PRIM λ and SBPR p
+
+
+class ZeroCostEnv(gym.Env):
+    """Constant zero observations and rewards; terminates after ``horizon`` steps."""
+
+    def __init__(self, obs_shape: tuple[int, ...], n_actions: int, horizon: int) -> None:
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=obs_shape, dtype=np.float32)
+        self.action_space = spaces.Discrete(n_actions)
+        self.horizon, self.t = horizon, 0
+        self._obs = np.zeros(obs_shape, dtype=np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return self._obs, {}
+
+    def step(self, action):
+        self.t += 1
+        return self._obs, 0.0, self.t >= self.horizon, False, {}
+
+
+def zero_vec_env(game, agent: int, n_envs: int) -> DummyVecEnv:
+    shape, n_act = game.observation_shape(agent), game.num_actions(agent)
+    return DummyVecEnv([lambda: ZeroCostEnv(shape, n_act, game.horizon)] * n_envs)
+
+
+def make_ppo(env, cfg, ppo_cfg, seed: int) -> PPO:
+    """As ``AlternatingTrainer._ppo``."""
+    kw = ppo_kwargs(ppo_cfg)
+    kw["batch_size"] = min(kw["batch_size"], kw["n_steps"] * env.num_envs)
+    policy_kwargs = {"net_arch": list(cfg.network.hidden)}
+    return PPO("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **kw)
+
+
+def build_variants(game, cfg, exhaustive: bool) -> dict[str, PPO]:
+    ego, n_envs = 0, cfg.n_envs
+    coplayers = [j for j in range(game.num_agents) if j != ego]
+    rng = np.random.default_rng(cfg.seed)
+    only_ego_learns = isinstance(game, CoinDivisionGame)  # as in training: only the divider P0 learns
+
+    def coplayer_actors():
+        if only_ego_learns:
+            return {j: GameDefaultActor(game, j) for j in coplayers}
+        return {j: ModelActor(make_ppo(zero_vec_env(game, j, n_envs), cfg, cfg.ppo, cfg.seed + j)) for j in coplayers}
+
+    def adversaries():
+        return {
+            j: ModelActor(make_ppo(zero_vec_env(game, j, n_envs), cfg, cfg.adversary_ppo, cfg.seed + 1000 + j)) for j in coplayers
+        }
+
+    def ego_model(action_hook=None, reward_hook=None) -> PPO:
+        env = EgoVecEnv(
+            game,
+            ego,
+            n_envs,
+            coplayer_actors(),
+            seed=cfg.seed + 101 * ego,
+            state_buffer=StateBuffer(),
+            action_hook=action_hook,
+            reward_hook=reward_hook,
+        )
+        return make_ppo(env, cfg, cfg.ppo, cfg.seed + ego)
+
+    def prim_model(adv) -> PPO:
+        hook = PrimPowerReward(LAM, None, adv, coplayers, cfg.ppo.gamma, rng)  # value set once the model exists
+        model = ego_model(reward_hook=hook)
+        hook.value = CriticValue(game, ego, model)
+        return model
+
+    out = {
+        "reference": make_ppo(zero_vec_env(game, ego, n_envs), cfg, cfg.ppo, cfg.seed),
+        "baseline": ego_model(),
+        "sbpr": ego_model(action_hook=SBPRAdversaryInjection(adversaries(), LAM, rng)),
+        "prim": prim_model(adversaries()),
+    }
+    if exhaustive:
+        out["prim_exh"] = prim_model(None)
+    return out
+
+
+def timed_learn(model: PPO, steps: int) -> float:
+    """Env steps per second of one ``learn`` call."""
+    gc.collect()
+    start_steps = model.num_timesteps
+    t0 = time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)
+    return (model.num_timesteps - start_steps) / (time.perf_counter() - t0)
+
+
+def print_table(rates: dict[str, list[float]]) -> bool:
+    ref = statistics.median(rates["reference"])
+    ok = True
+    print(f"\n{'variant':<10} {'median steps/s':>15} {'min':>8} {'max':>8} {'× ref':>7}  target")
+    for name, xs in rates.items():
+        med = statistics.median(xs)
+        ratio = med / ref
+        verdict = ""
+        if name in TARGETS:
+            passed = ratio >= TARGETS[name]
+            ok &= passed
+            verdict = f"≥ {TARGETS[name]:.2f}× {'PASS' if passed else 'FAIL'}"
+        print(f"{name:<10} {med:>15.0f} {min(xs):>8.0f} {max(xs):>8.0f} {ratio:>6.2f}×  {verdict}")
+    return ok
+
+
+def profile(model: PPO, steps: int, top: int = 15) -> None:
+    prof = cProfile.Profile()
+    prof.enable()
+    model.learn(steps, reset_num_timesteps=False)
+    prof.disable()
+    for key in ("cumulative", "tottime"):
+        buf = io.StringIO()
+        pstats.Stats(prof, stream=buf).strip_dirs().sort_stats(key).print_stats(top)
+        text = buf.getvalue()
+        print(f"\n--- PRIM profile ({steps} steps), top {top} by {key} ---")
+        print(text[text.index("   ncalls") :].rstrip())
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--game", default="larger_attack_defense", help="game name in envs/")
+    parser.add_argument("--steps", type=int, default=8192, help="env steps per timed learn() call")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--no-exhaustive", dest="exhaustive", action="store_false", help="skip PRIM with exhaustive search")
+    parser.add_argument("--profile", action="store_true", help="cProfile one PRIM learn() afterwards")
+    args = parser.parse_args()
+
+    torch.set_num_threads(1)
+    cfg = load_config(None, {"env": args.game})
+    seed_everything(cfg.seed)
+    game = load_game(cfg.env)
+    models = build_variants(game, cfg, args.exhaustive)
+    rollout = cfg.ppo.n_steps * cfg.n_envs
+    print(
+        f"game={game.name} agents={game.num_agents} horizon={game.horizon} "
+        f"obs={game.observation_shape(0)} actions={game.num_actions(0)} | n_envs={cfg.n_envs} "
+        f"n_steps={cfg.ppo.n_steps} net={cfg.network.hidden} | steps={args.steps} repeats={args.repeats} "
+        f"torch threads={torch.get_num_threads()}"
+    )
+
+    for model in models.values():  # warm-up: two rollouts + updates each
+        model.learn(2 * rollout, reset_num_timesteps=False)
+    rates: dict[str, list[float]] = {name: [] for name in models}
+    for r in range(args.repeats):
+        for name, model in models.items():
+            rates[name].append(timed_learn(model, args.steps))
+        print(f"repeat {r + 1}/{args.repeats}: " + "  ".join(f"{n}={xs[-1]:.0f}" for n, xs in rates.items()), flush=True)
+    ok = print_table(rates)
+    print(f"\ntargets (baseline ≥ {TARGETS['baseline']}×, prim ≥ {TARGETS['prim']}× reference): {'PASS' if ok else 'FAIL'}")
+
+    if args.profile:
+        profile(models["prim"], min(args.steps, 4096))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
