@@ -39,7 +39,7 @@ class ModelActor:
         with torch.no_grad():
             tensor = torch.as_tensor(obs, device=self._device)
             if self._categorical:  # softmax of the action logits: half the cost of building a Distribution
-                features = policy.extract_features(tensor, policy.pi_features_extractor)  # type: ignore[operator]
+                features = policy.extract_features(tensor, policy.pi_features_extractor)  # type: ignore[operator,arg-type]
                 logits = policy.action_net(policy.mlp_extractor.forward_actor(features))  # type: ignore[operator,union-attr]
                 return torch.softmax(logits, dim=-1).cpu().numpy()  # type: ignore[no-any-return]
             dist = policy.get_distribution(tensor)  # type: ignore[operator]

@@ -154,7 +154,7 @@ def equilibrium_cmd(
         return
     console.print(res.message)
     if res.found:
-        for agent, table in out["policy"].items():  # type: ignore[union-attr]
+        for agent, table in describe_policy(g, res).items():
             console.print(f"  {agent}: " + ", ".join(f"{s} → {a}" for s, a in table.items()))
 
 

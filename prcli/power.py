@@ -55,7 +55,7 @@ def joint_actions(dists: list[np.ndarray]) -> Iterator[tuple[float, JointAction]
         prob = 1.0
         for p, _ in combo:
             prob *= p
-        yield prob, tuple(a for _, a in combo)
+        yield prob, tuple(int(a) for _, a in combo)
 
 
 class ExactPower:

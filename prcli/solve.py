@@ -88,7 +88,8 @@ def action_values(
 def envelope_switches(actions: list[ActionValue], lambda_max: float) -> list[tuple[float, str, str]]:
     """λ values in ``(0, λ_max]`` where the argmax of ``task - λ power`` changes, with from/to names."""
     sol = Solution("", "", [], lambda_max, actions)
-    current, lam, out = sol.best(0.0), 0.0, []
+    current, lam = sol.best(0.0), 0.0
+    out: list[tuple[float, str, str]] = []
     while True:
         crossings = [((current.task - b.task) / (current.power - b.power), b) for b in actions if b.power < current.power - TOL]
         crossings = [(x, b) for x, b in crossings if x > lam + TOL]

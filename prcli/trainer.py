@@ -62,7 +62,7 @@ class EntropySchedule(BaseCallback):
     def _on_rollout_start(self) -> None:
         if self.final is not None:
             frac = min(1.0, self.model.num_timesteps / max(1, self.total))
-            self.model.ent_coef = self.start + (self.final - self.start) * frac
+            self.model.ent_coef = self.start + (self.final - self.start) * frac  # type: ignore[attr-defined]
 
     def _on_step(self) -> bool:
         return True
@@ -176,7 +176,7 @@ class AlternatingTrainer:
                 self.adv_actors[(i, j)] = build_adversary_actor(self, i, j, value)
                 if not cfg.uses_adversary:
                     continue
-                env = AdversaryVecEnv(
+                adv_env = AdversaryVecEnv(
                     game,
                     i,
                     j,
@@ -189,7 +189,7 @@ class AlternatingTrainer:
                     dr_prob=cfg.dr_prob,
                     seed=cfg.seed + 1000 + 10 * i + j,
                 )
-                self.adversaries[(i, j)] = self._ppo(env, cfg.adversary_ppo, cfg.seed + 1000 + 10 * i + j)
+                self.adversaries[(i, j)] = self._ppo(adv_env, cfg.adversary_ppo, cfg.seed + 1000 + 10 * i + j)
                 self.adv_actors[(i, j)] = ModelActor(self.adversaries[(i, j)])
         for name, model in self._models().items():
             model.set_logger(configure(str(self.run_dir / "logs" / name), ["csv", "tensorboard"]))

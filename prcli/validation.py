@@ -39,7 +39,7 @@ class ValidationSpec(BaseModel):
     """The grid: methods × games × λ × seeds."""
 
     model_config = ConfigDict(extra="forbid")
-    methods: list[Literal["baseline", "sbpr", "prim"]] = Field(default_factory=lambda: ["prim", "sbpr"])
+    methods: list[Literal["baseline", "sbpr", "prim"]] = Field(default_factory=lambda: ["prim", "sbpr"])  # type: ignore[arg-type]
     seeds: list[int] = Field(default_factory=lambda: [0, 1, 2], min_length=1)
     games: list[GameSpec] = Field(min_length=1)
 

@@ -33,7 +33,9 @@ class CriticValue:
         if live:
             obs = observe(self.game, [states[k] for k in live], self.ego)
             with torch.no_grad():
-                v = self.model.policy.predict_values(torch.as_tensor(obs, device=self.model.policy.device))
+                v = self.model.policy.predict_values(  # type: ignore[operator]
+                    torch.as_tensor(obs, device=self.model.policy.device)
+                )
             out[live] = v.cpu().numpy().reshape(-1)
         return out
 

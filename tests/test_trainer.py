@@ -114,3 +114,12 @@ def test_task_value_option_learns_task_values(tmp_path: Path) -> None:
     out = start_run(_cfg(method="prim", power_value="task", **{"lambda": 0.5}), run, progress=False)
     assert out["greedy_actions"] == {"player_0": "Y", "player_1": "Y"}
     assert (run / "models" / "task_value_player_0.pt").is_file()
+
+
+def test_entropy_schedule_is_linear_over_the_run(tmp_path: Path) -> None:
+    cfg = _cfg(method="baseline", ppo={"n_steps": 16, "ent_coef": 0.1, "ent_coef_final": 0.0})
+    trainer = AlternatingTrainer(cfg, tmp_path / "r", progress=False)
+    trainer.train()
+    total = cfg.iterations * cfg.agent_phase_steps
+    last_rollout_start = total - 16 * cfg.n_envs
+    assert trainer.agents[0].ent_coef == pytest.approx(0.1 * (1 - last_rollout_start / total))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -142,7 +142,7 @@ class MarkovGame(Game):
         return self._actions[agent]
 
     def state_label(self, state: Hashable) -> str:
-        t, s = state  # type: ignore[misc]
+        t, s = cast(tuple[int, int], state)
         return f"t{t}:{self.states[s]}"
 
     def random_state(self, rng: np.random.Generator) -> Hashable:
@@ -153,7 +153,7 @@ class MarkovGame(Game):
         return [(float(p), (0, s)) for s, p in enumerate(self.initial) if p > 0]
 
     def transition(self, state: Hashable, joint_action: JointAction) -> Sequence[Outcome]:
-        t, s = state  # type: ignore[misc]
+        t, s = cast(tuple[int, int], state)
         idx = (s, *joint_action)
         rewards = tuple(float(x) for x in self.R[idx])
         return [Outcome(float(p), (t + 1, s2), rewards) for s2, p in enumerate(self.P[idx]) if p > 0]
@@ -162,7 +162,7 @@ class MarkovGame(Game):
         return state[0] >= self.horizon  # type: ignore[index,no-any-return]
 
     def observation(self, state: Hashable, agent: int) -> np.ndarray:
-        t, s = state  # type: ignore[misc]
+        t, s = cast(tuple[int, int], state)
         obs = np.zeros(self.observation_shape(agent), dtype=np.float32)
         obs[s] = 1.0
         obs[len(self.states) + min(t, self.horizon)] = 1.0

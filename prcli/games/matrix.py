@@ -84,7 +84,7 @@ class MatrixGame(Game):
             raise GameFileError(f"{name}: a matrix game has exactly 2 players, got {len(agents)}: {list(agents)}")
         raw_actions = spec.get("actions")
         if isinstance(raw_actions, list):
-            per_player = [raw_actions, raw_actions]
+            per_player: list[Any] = [raw_actions, raw_actions]
         elif isinstance(raw_actions, Mapping):
             per_player = [raw_actions.get(a) for a in agents]
         else:

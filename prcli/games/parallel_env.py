@@ -25,7 +25,7 @@ class GameParallelEnv(ParallelEnv[str, np.ndarray, int]):
     def __init__(self, game: Game) -> None:
         self.game = game
         self.possible_agents = list(game.agents)
-        self.agents = []
+        self.agents: list[str] = []
         self._obs_spaces = {
             a: spaces.Box(-np.inf, np.inf, shape=game.observation_shape(i), dtype=np.float32) for i, a in enumerate(game.agents)
         }

@@ -46,7 +46,7 @@ class SBPRAdversaryInjection:
         for j in self.coplayers:
             rows = np.flatnonzero(inject & (self.target == j))
             if len(rows):
-                sub = [states[k] for k in rows]
+                sub = [states[int(k)] for k in rows]
                 probs = self.adversaries[j].probs(sub, observe(env.game, sub, int(j)))
                 joint[rows, j] = sample_actions(probs, self.rng, deterministic=self.greedy)
                 self.injected += len(rows)
