@@ -30,6 +30,7 @@ from prcli.evaluation import evaluate
 from prcli.games import Game, load_game
 from prcli.io import atomic_write_json, atomic_write_text
 from prcli.methods import build_adversary_actor, build_hooks, build_value
+from prcli.networks import policy_kwargs
 from prcli.state_buffer import StateBuffer
 from prcli.task_value import TaskValueNet, TaskValueTraining
 from prcli.wrappers.ego_vec_env import EgoVecEnv
@@ -143,8 +144,8 @@ class AlternatingTrainer:
         kw = ppo_kwargs(cfg)
         n_rollout = kw["n_steps"] * env.num_envs
         kw["batch_size"] = min(kw["batch_size"], n_rollout)
-        policy_kwargs = {"net_arch": list(self.cfg.network.hidden)}
-        return PPO("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **kw)
+        pk = policy_kwargs(self.cfg.network.arch, self.cfg.network.hidden, env.observation_space)
+        return PPO("MlpPolicy", env, policy_kwargs=pk, seed=seed, device="cpu", verbose=0, **kw)
 
     def coplayers(self, ego: int) -> list[int]:
         """Every agent other than ``ego``."""
