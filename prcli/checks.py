@@ -45,6 +45,8 @@ def check_transitions(game: Game, *, max_states: int = 200) -> None:
         first, second = game.transition(s, joint), game.transition(s, joint)
         if hash(s) != before or first != second:
             raise AssertionError(f"{game.name}: transition from {s!r} is not pure")
+        if game.deterministic_transitions and len(first) != 1:
+            raise AssertionError(f"{game.name}: declares deterministic transitions but {s!r} has {len(first)} outcomes")
         if not math.isclose(sum(o.prob for o in first), 1.0, abs_tol=1e-9):
             raise AssertionError(f"{game.name}: outcome probabilities from {s!r} do not sum to 1")
         frontier.extend(o.next_state for o in first)

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from prcli.actors import Actor, observe
+from prcli.errors import PrcliError
 from prcli.games.base import Game
 from prcli.power import Aggregate, ExactPower
 
@@ -50,7 +51,7 @@ class EvalResult:
     lam: float
     episodes: int
     deterministic: bool
-    method: str = "exact-dp"
+    method: str = "exact"
 
     def to_json(self) -> dict[str, Any]:
         """The object ``prcli eval --json`` prints (``lambda`` spelled out)."""
@@ -68,27 +69,46 @@ def evaluate(
     gamma: float = 1.0,
     aggregate: Aggregate = "mean",
     episodes: int = 1,
+    method: str = "auto",
+    seed: int = 0,
 ) -> EvalResult:
-    """Exact task value, power on each agent (Σ_t aggregate 1-step power) and ``task - λ·power``.
+    """Task reward, power on each agent (Σ_t aggregate 1-step power) and ``task - λ·power``.
 
-    ``episodes`` is recorded for the report: the exact programme needs no sampling, so any K gives
-    the same numbers (the K-episode Monte Carlo walk of the paper converges to them).
+    ``method`` is ``exact`` (dynamic programme over reachable states; ``episodes`` is then only
+    recorded, any K gives the same numbers), ``rollout`` (the paper's branch-and-roll-out walk,
+    :mod:`prcli.rollout_eval`, averaged over ``episodes``), or ``auto``: exact on enumerable games.
     """
-    ev = ExactPower(game, ActorPolicy(game, actors, deterministic), gamma, aggregate)
+    if method == "auto":
+        method = "exact" if game.enumerable else "rollout"
+    if method not in ("exact", "rollout"):
+        raise PrcliError(f"unknown evaluation method {method!r}; expected one of ['auto', 'exact', 'rollout']")
     names = game.agents
-    task = {names[i]: _clean(ev.initial_value(i)) for i in range(game.num_agents)}
-    power = {names[i]: _clean(-ev.initial_power_utility(i)) for i in range(game.num_agents)}
-    start = game.initial_distribution()[0][1]
-    greedy = {names[i]: game.action_names(i)[int(ev.policy.probs(i, start).argmax())] for i in range(game.num_agents)}
+    if method == "exact":
+        ev = ExactPower(game, ActorPolicy(game, actors, deterministic), gamma, aggregate)
+        task = {names[i]: _clean(ev.initial_value(i)) for i in range(game.num_agents)}
+        power = {names[i]: _clean(-ev.initial_power_utility(i)) for i in range(game.num_agents)}
+        start = game.initial_distribution()[0][1]
+        first = [int(ev.policy.probs(i, start).argmax()) for i in range(game.num_agents)]
+    else:
+        from prcli.rollout_eval import rollout_power
+
+        tasks, powers, states = rollout_power(
+            game, actors, deterministic=deterministic, aggregate=aggregate, episodes=episodes, seed=seed
+        )
+        task = {names[i]: _clean(float(tasks[i])) for i in range(game.num_agents)}
+        power = {names[i]: _clean(float(powers[i])) for i in range(game.num_agents)}
+        start = states[0] if states else game.initial_distribution()[0][1]
+        first = [int(actors[i].probs([start], observe(game, [start], i))[0].argmax()) for i in range(game.num_agents)]
     return EvalResult(
         task_reward=_clean(float(np.mean(list(task.values())))),
         task_reward_per_agent=task,
         power=power,
         pr_objective={a: _clean(task[a] - lam * power[a]) for a in names},
-        greedy_actions=greedy,
+        greedy_actions={names[i]: game.action_names(i)[first[i]] for i in range(game.num_agents)},
         lam=lam,
         episodes=episodes,
         deterministic=deterministic,
+        method=method,
     )
 
 

@@ -148,12 +148,13 @@ def test_eval_fixed_policies_equals_solve() -> None:
         (["eval", "--env", "attack_defense", "--policy", "player_0"], "--policy expects AGENT=ACTION"),
     ],
 )
-def test_train_eval_bad_input(tmp_path: Path, args: list[str], message: str) -> None:
+def test_train_eval_bad_input(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, args: list[str], message: str) -> None:
+    monkeypatch.chdir(tmp_path)  # nothing may be written under the working directory
     result = runner.invoke(app, [*args, "--no-progress"] if args[0] == "train" else args)
     assert result.exit_code == 2, result.output
     assert message in result.stderr
     assert "Traceback" not in result.output
-    assert not Path("results/runs").exists() or not any(Path("results/runs").iterdir())
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_eval_corrupt_run_dir(tmp_path: Path) -> None:

@@ -319,10 +319,10 @@ def test_attack_defense_pre_switches_from_x_to_y() -> None:
     game = load_game("attack_defense")
     low = find_pure_pre(game, 0.0)
     assert low.found and low.definitive and low.values == pytest.approx((3.0, 3.0))
-    assert describe_policy(game, low) == {"player_0": {"0": "X"}, "player_1": {"0": "X"}}
+    assert describe_policy(game, low) == {"player_0": {"start": "X"}, "player_1": {"start": "X"}}
     high = find_pure_pre(game, 0.5)
     assert high.found and high.values == pytest.approx((2.0, 2.0))
-    assert describe_policy(game, high) == {"player_0": {"0": "Y"}, "player_1": {"0": "Y"}}
+    assert describe_policy(game, high) == {"player_0": {"start": "Y"}, "player_1": {"start": "Y"}}
     assert "found a pure 0.5-power-regularising equilibrium" in high.message
 
 

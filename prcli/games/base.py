@@ -38,6 +38,10 @@ class Game(ABC):
     name: str
     agents: tuple[str, ...]
     horizon: int
+    #: the reachable state space is small enough for exact dynamic programming (``prcli eval``'s default)
+    enumerable: bool = False
+    #: every transition has exactly one outcome (lets rollout evaluation share futures between branches)
+    deterministic_transitions: bool = False
 
     @property
     def num_agents(self) -> int:

@@ -35,6 +35,8 @@ class CoinDivisionGame(Game):
     """The divider allocates coins over bins; accepters can veto the bins they belong to."""
 
     horizon = 1
+    enumerable = True
+    deterministic_transitions = True
 
     def __init__(
         self,

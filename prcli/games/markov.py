@@ -49,6 +49,8 @@ class MarkovGame(Game):
         self.R = np.asarray(rewards, dtype=float)
         self.initial = np.asarray(initial, dtype=float)
         self.horizon = int(horizon)
+        self.enumerable = True
+        self.deterministic_transitions = bool(np.all(np.isclose(self.P.max(axis=-1), 1.0)))
         shape = (len(states), *(len(a) for a in actions))
         if self.P.shape != (*shape, len(states)) or self.R.shape != (*shape, len(agents)):  # invariant
             raise ValueError(f"bad shapes P{self.P.shape} R{self.R.shape} for {shape}")

@@ -58,6 +58,8 @@ class MatrixGame(Game):
     """
 
     horizon = 1
+    enumerable = True
+    deterministic_transitions = True
 
     def __init__(
         self,

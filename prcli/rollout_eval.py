@@ -1,0 +1,186 @@
+"""Ground truth by rollouts, for games too large to enumerate (the Overcooked kitchens).
+
+The paper's evaluation (Sec. 7.2): walk the on-policy trajectory; at every step ``t``, for every
+co-player ``j`` and every action ``b`` of ``j``, take the counterfactual step and roll every policy out
+to the end; ``power_t(i, j)`` is ``i``'s on-policy return from ``t`` minus the minimum over ``b``.
+
+With determinised policies and deterministic transitions every state has ONE future, so we
+
+* skip branches whose next state equals the on-policy next state (their value is known),
+* explore the branches' futures level by level as a graph of states, with one batched forward per
+  agent per level over all live branch states, stopping wherever a branch joins a state already
+  valued (the on-policy trajectory, or another branch) — reusing what the rollout computed,
+* then read every value off the graph by memoised backward induction.
+
+Stochastic policies or transitions fall back to independent sampled rollouts (a Monte Carlo
+estimate whose ``min`` is biased low for few episodes; the paper determinises for this reason).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Hashable, Mapping, Sequence
+
+import numpy as np
+
+from prcli.actors import Actor, observe, sample_actions
+from prcli.games.base import Game
+from prcli.power import BATCH_AGGREGATES, Aggregate
+from prcli.wrappers.ego_vec_env import step_states
+
+
+def joint_actions_for(
+    game: Game, states: Sequence[Hashable], actors: Mapping[int, Actor], rng: np.random.Generator, deterministic: bool
+) -> np.ndarray:
+    """``(n, N)`` joint actions: one batched forward per agent over ``states``."""
+    joint = np.empty((len(states), game.num_agents), dtype=int)
+    for i in range(game.num_agents):
+        joint[:, i] = sample_actions(actors[i].probs(states, observe(game, states, i)), rng, deterministic)
+    return joint
+
+
+def on_policy_trajectory(
+    game: Game, actors: Mapping[int, Actor], rng: np.random.Generator, deterministic: bool
+) -> tuple[list[Hashable], np.ndarray, np.ndarray]:
+    """States ``s_0..s_{T-1}``, joint actions ``(T, N)`` and rewards ``(T, N)`` of one episode."""
+    state = game.sample_initial(rng)
+    states: list[Hashable] = []
+    joints, rewards = [], []
+    while not game.is_terminal(state) and len(states) < game.horizon:
+        joint = joint_actions_for(game, [state], actors, rng, deterministic)
+        nxt, rew = step_states(game, [state], joint, rng)
+        states.append(state)
+        joints.append(joint[0])
+        rewards.append(rew[0])
+        state = nxt[0]
+    n = game.num_agents
+    return states, np.array(joints, dtype=int).reshape(-1, n), np.array(rewards).reshape(-1, n)
+
+
+class DeterministicValues:
+    """Return-to-go (every agent) of states under deterministic policies and transitions, memoised."""
+
+    def __init__(self, game: Game, actors: Mapping[int, Actor], rng: np.random.Generator) -> None:
+        self.game, self.actors, self.rng = game, actors, rng
+        self.memo: dict[Hashable, np.ndarray] = {}
+        self.succ: dict[Hashable, tuple[Hashable, np.ndarray]] = {}
+        self.forwards = 0
+
+    def seed_trajectory(self, states: Sequence[Hashable], rewards: np.ndarray, end: Hashable) -> None:
+        """Record an on-policy trajectory's successors so branches that rejoin it stop there."""
+        nxt = [*states[1:], end]
+        for s, s2, r in zip(states, nxt, rewards, strict=True):
+            self.succ[s] = (s2, r)
+
+    def expand(self, starts: Sequence[Hashable]) -> None:
+        """Explore the futures of ``starts`` level by level (one batched forward per agent per level)."""
+        frontier = list(dict.fromkeys(s for s in starts if s not in self.succ and not self.game.is_terminal(s)))
+        while frontier:
+            joint = joint_actions_for(self.game, frontier, self.actors, self.rng, True)
+            self.forwards += 1
+            nxt, rew = step_states(self.game, frontier, joint, self.rng)
+            for s, s2, r in zip(frontier, nxt, rew, strict=True):
+                self.succ[s] = (s2, r)
+            frontier = list(dict.fromkeys(s2 for s2 in nxt if s2 not in self.succ and not self.game.is_terminal(s2)))
+
+    def value(self, state: Hashable) -> np.ndarray:
+        """Undiscounted return-to-go from ``state`` for every agent (after :meth:`expand`)."""
+        if self.game.is_terminal(state) or state not in self.succ:
+            return np.zeros(self.game.num_agents)
+        got = self.memo.get(state)
+        if got is None:
+            s2, r = self.succ[state]
+            got = r + self.value(s2)
+            self.memo[state] = got
+        return got
+
+
+def deviation_branches(
+    game: Game, states: Sequence[Hashable], joints: np.ndarray, rng: np.random.Generator
+) -> list[tuple[int, int, int, Hashable, np.ndarray]]:
+    """Every (t, j, b) with b ≠ the on-policy action: ``(t, j, b, next_state, rewards)``."""
+    out = []
+    for t, (s, a) in enumerate(zip(states, joints, strict=True)):
+        for j in range(game.num_agents):
+            for b in range(game.num_actions(j)):
+                if b == a[j]:
+                    continue
+                cf = a.copy()
+                cf[j] = b
+                nxt, rew = step_states(game, [s], cf[None], rng)
+                out.append((t, j, b, nxt[0], rew[0]))
+    return out
+
+
+def power_from_branches(
+    game: Game,
+    on_values: np.ndarray,
+    branch_values: list[tuple[int, int, np.ndarray]],
+    aggregate: Aggregate,
+) -> np.ndarray:
+    """Σ_t aggregate_j power_t(i, j) for every ego i, from on-policy returns-to-go ``(T, N)``.
+
+    ``branch_values`` holds ``(t, j, value)``: ``value`` is the ``(N,)`` return of j's deviation at ``t``.
+    """
+    T, n = on_values.shape
+    worst = np.repeat(on_values[:, None, :], n, axis=1)  # worst[t, j, i]: min over j's actions of i's value
+    for t, j, v in branch_values:
+        worst[t, j] = np.minimum(worst[t, j], v)
+    power = on_values[:, None, :] - worst  # (T, j, i) >= 0: the on-policy action is among j's actions
+    total = np.zeros(n)
+    for i in range(n):
+        cops = [j for j in range(n) if j != i]
+        total[i] = BATCH_AGGREGATES[aggregate](power[:, cops, i]).sum()
+    return total
+
+
+def rollout_power(
+    game: Game,
+    actors: Mapping[int, Actor],
+    *,
+    deterministic: bool = True,
+    aggregate: Aggregate = "mean",
+    episodes: int = 1,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray, list[Hashable]]:
+    """Mean over episodes of every agent's task return and power; also the first episode's states."""
+    rng = np.random.default_rng(seed)
+    exact = deterministic and getattr(game, "deterministic_transitions", False)
+    tasks, powers = [], []
+    first_states: list[Hashable] = []
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * game.horizon + 100))
+    for _ in range(episodes):
+        states, joints, rewards = on_policy_trajectory(game, actors, rng, deterministic)
+        if not states:
+            tasks.append(np.zeros(game.num_agents))
+            powers.append(np.zeros(game.num_agents))
+            continue
+        end = step_states(game, [states[-1]], joints[-1:], rng)[0][0]
+        on_values = np.cumsum(rewards[::-1], axis=0)[::-1]  # return-to-go (undiscounted, as in Table 4)
+        branches = deviation_branches(game, states, joints, rng)
+        if exact:
+            values = DeterministicValues(game, actors, rng)
+            values.seed_trajectory(states, rewards, end)
+            values.expand([s2 for *_, s2, _ in branches])
+            bv = [(t, j, r + values.value(s2)) for t, j, _, s2, r in branches]
+        else:
+            bv = [(t, j, r + sampled_return(game, actors, s2, rng, deterministic)) for t, j, _, s2, r in branches]
+        tasks.append(on_values[0])
+        powers.append(power_from_branches(game, on_values, bv, aggregate))
+        first_states = first_states or states
+    return np.mean(tasks, axis=0), np.mean(powers, axis=0), first_states
+
+
+def sampled_return(
+    game: Game, actors: Mapping[int, Actor], state: Hashable, rng: np.random.Generator, deterministic: bool
+) -> np.ndarray:
+    """One sampled undiscounted return-to-go from ``state`` for every agent."""
+    total = np.zeros(game.num_agents)
+    steps = 0
+    while not game.is_terminal(state) and steps < game.horizon:
+        joint = joint_actions_for(game, [state], actors, rng, deterministic)
+        nxt, rew = step_states(game, [state], joint, rng)
+        total += rew[0]
+        state = nxt[0]
+        steps += 1
+    return total

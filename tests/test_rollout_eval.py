@@ -1,0 +1,67 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from prcli.actors import Actor, FixedActionActor
+from prcli.evaluation import evaluate
+from prcli.games import MarkovGame, load_game, random_markov_game
+from prcli.rollout_eval import rollout_power
+
+
+class TabularActor:
+    """A deterministic policy read from a table state -> action (unseen states: action 0)."""
+
+    def __init__(self, table: dict, n: int) -> None:  # type: ignore[type-arg]
+        self.table, self.n = table, n
+
+    def probs(self, states, obs):  # type: ignore[no-untyped-def]
+        return np.eye(self.n)[[self.table.get(s, 0) for s in states]]
+
+
+def _deterministic_game(seed: int, n_agents: int, horizon: int) -> MarkovGame:
+    rng = np.random.default_rng(seed)
+    g = random_markov_game(rng, n_agents=n_agents, n_states=3, n_actions=3, horizon=horizon, integer_rewards=True)
+    P = np.zeros_like(g.P)
+    idx = g.P.argmax(axis=-1)
+    np.put_along_axis(P, idx[..., None], 1.0, axis=-1)
+    return MarkovGame("det", g.agents, [g.action_names(i) for i in range(n_agents)], g.states, P, g.R, g.initial, horizon)
+
+
+@given(st.integers(0, 10_000), st.integers(2, 3), st.integers(1, 4), st.sampled_from(["mean", "max", "sum"]))
+@settings(max_examples=40, deadline=None)
+def test_rollout_ground_truth_equals_exact_dp(seed: int, n_agents: int, horizon: int, aggregate: str) -> None:
+    game = _deterministic_game(seed, n_agents, horizon)
+    assert game.deterministic_transitions
+    rng = np.random.default_rng(seed + 1)
+    actors: dict[int, Actor] = {
+        i: TabularActor({(t, s): int(rng.integers(3)) for t in range(horizon) for s in range(3)}, 3) for i in range(n_agents)
+    }
+    exact = evaluate(game, actors, 0.3, aggregate=aggregate, method="exact")  # type: ignore[arg-type]
+    rolled = evaluate(game, actors, 0.3, aggregate=aggregate, method="rollout")  # type: ignore[arg-type]
+    assert rolled.method == "rollout" and exact.method == "exact"
+    for a in game.agents:
+        assert rolled.power[a] == pytest.approx(exact.power[a], abs=1e-9)
+        assert rolled.task_reward_per_agent[a] == pytest.approx(exact.task_reward_per_agent[a], abs=1e-9)
+        assert rolled.pr_objective[a] == pytest.approx(exact.pr_objective[a], abs=1e-9)
+
+
+def test_rollout_on_attack_defense_matches_closed_form() -> None:
+    game = load_game("attack_defense")
+    actors = {0: FixedActionActor(0, 3), 1: FixedActionActor(1, 3)}  # X against Y
+    tasks, powers, _ = rollout_power(game, actors)
+    assert tasks.tolist() == [3.0, 2.0]
+    assert powers.tolist() == [3.0, 0.0]  # player_1 can take X's 3 (by Z); column Y pays player_1 2 whatever row
+
+
+def test_stochastic_rollouts_estimate_exact_values() -> None:
+    game = load_game("coin_division")
+    from prcli.actors import GameDefaultActor
+
+    actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in (1, 2, 3)}
+    actors[0] = FixedActionActor(game.action_index(0, "0-0-0-0-0-5"), 252)
+    exact = evaluate(game, actors, 0.1, deterministic=False, method="exact")
+    mc = evaluate(game, actors, 0.1, deterministic=False, method="rollout", episodes=400, seed=3)
+    assert mc.task_reward_per_agent["P0"] == pytest.approx(exact.task_reward_per_agent["P0"], rel=0.1)
