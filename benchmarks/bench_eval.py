@@ -22,7 +22,7 @@ from stable_baselines3 import PPO
 from prcli.actors import Actor, ModelActor, observe
 from prcli.games import Game, load_game
 from prcli.networks import policy_kwargs
-from prcli.rollout_eval import joint_actions_for, on_policy_trajectory, power_from_branches, rollout_power
+from prcli.rollout_eval import on_policy_trajectory, power_from_branches, rollout_power
 from prcli.wrappers import EgoVecEnv
 from prcli.wrappers.ego_vec_env import step_states
 

@@ -77,6 +77,9 @@ class TrainConfig(Strict):
     )
     eval_every: int = Field(5, ge=1, description="Ground-truth evaluation every K iterations.")
     eval_episodes: int = Field(1, ge=1, description="Episodes per evaluation (exact on enumerable games).")
+    time_budget_s: float | None = Field(
+        None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
+    )
     threads: int = Field(1, ge=1, description="torch threads for this run.")
     ppo: PPOConfig = Field(default_factory=PPOConfig)  # type: ignore[arg-type]
     adversary_ppo: PPOConfig = Field(

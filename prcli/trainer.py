@@ -128,6 +128,9 @@ class AlternatingTrainer:
         self.adversaries: dict[tuple[int, int], PPO] = {}
         self.stats = {i: EgoStats() for i in self.learners}
         self.iteration = 0
+        self.elapsed_s = 0.0  # training wall time over all sessions of this run (for time budgets)
+        self._last_eval: dict[str, Any] | None = None
+        self._last_eval_iteration = -1
         self.task_values = {
             i: TaskValueNet(self.game, i, config.network.hidden, gamma=config.ppo.gamma)
             for i in self.learners
@@ -209,6 +212,7 @@ class AlternatingTrainer:
         for name, model in self._models().items():
             model.save(tmp / f"{name}.zip")
         state = {
+            "elapsed_s": self.elapsed_s,
             "iteration": self.iteration,
             "iterations": self.cfg.iterations,
             "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
@@ -236,6 +240,7 @@ class AlternatingTrainer:
             for i, net in self.task_values.items():
                 net.net.load_state_dict(torch.load(d / f"task_value_{self.game.agents[i]}.pt"))
             self.iteration = int(state["iteration"])
+            self.elapsed_s = float(state.get("elapsed_s", 0.0))
         except (OSError, ValueError, KeyError, RuntimeError, json.JSONDecodeError) as e:
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
 
@@ -272,7 +277,11 @@ class AlternatingTrainer:
         bar = tqdm(
             total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} λ={cfg.lam:g}", unit="it", disable=not self.progress
         )
+        stopped = None
         while self.iteration < cfg.iterations:
+            if cfg.time_budget_s is not None and self.elapsed_s >= cfg.time_budget_s:
+                stopped = "time_budget"
+                break
             t0 = time.perf_counter()
             row: dict[str, Any] = {"iteration": self.iteration + 1}
             for i in self.learners:
@@ -289,8 +298,11 @@ class AlternatingTrainer:
                 self._train_adversaries(row)
             self.iteration += 1
             if self.iteration % cfg.eval_every == 0 or self.iteration == cfg.iterations:
-                row["eval"] = self.evaluate()
+                row["eval"] = self._last_eval = self.evaluate()
+                self._last_eval_iteration = self.iteration
             row["time/iteration_s"] = time.perf_counter() - t0
+            self.elapsed_s += row["time/iteration_s"]
+            row["time/elapsed_s"] = self.elapsed_s
             self.save_checkpoint()
             self._log_metrics(row)
             bar.update(1)
@@ -299,7 +311,14 @@ class AlternatingTrainer:
                 power=f"{np.nanmean([v for k, v in row.items() if k.startswith('power/estimate')]):.3g}",
             )
         bar.close()
-        final = self.evaluate()
+        last = self._last_eval if self._last_eval_iteration == self.iteration else None
+        final = dict(last if last is not None else self.evaluate())
+        final["training"] = {
+            "iterations": self.iteration,
+            "env_steps": {self.game.agents[i]: int(m.num_timesteps) for i, m in self.agents.items()},
+            "elapsed_s": round(self.elapsed_s, 2),
+            "stopped": stopped or "completed",
+        }
         atomic_write_json(self.run_dir / "eval.json", final)
         return final
 

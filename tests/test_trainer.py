@@ -29,6 +29,7 @@ def test_learned_action_on_attack_defense_matches_solve(tmp_path: Path, method: 
     assert out["task_reward"] == ref.task and out["power"]["player_0"] == ref.power
     run = tmp_path / "run"
     assert json.loads((run / "eval.json").read_text()) == out
+    assert out["training"]["stopped"] == "completed" and out["training"]["iterations"] == 3
     rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [1, 2, 3]
     assert "eval" in rows[1] and "eval" in rows[2]
@@ -123,3 +124,10 @@ def test_entropy_schedule_is_linear_over_the_run(tmp_path: Path) -> None:
     total = cfg.iterations * cfg.agent_phase_steps
     last_rollout_start = total - 16 * cfg.n_envs
     assert trainer.agents[0].ent_coef == pytest.approx(0.1 * (1 - last_rollout_start / total))
+
+
+def test_time_budget_stops_early_and_evaluates(tmp_path: Path) -> None:
+    out = start_run(_cfg(method="prim", time_budget_s=0.01, total_steps=5120), tmp_path / "r", progress=False)
+    assert out["training"]["stopped"] == "time_budget"
+    assert out["training"]["iterations"] == 1  # the first iteration always runs, then the budget is spent
+    assert out["greedy_actions"]["player_0"] in {"X", "Y", "Z"}
