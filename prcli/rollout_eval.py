@@ -118,7 +118,17 @@ def power_from_branches(
     branch_values: list[tuple[int, int, np.ndarray]],
     aggregate: Aggregate,
 ) -> np.ndarray:
-    """Σ_t aggregate_j power_t(i, j) for every ego i, from on-policy returns-to-go ``(T, N)``.
+    """Σ_t aggregate_j power_t(i, j) for every ego i, from on-policy returns-to-go ``(T, N)``."""
+    return power_per_step(game, on_values, branch_values, aggregate).sum(axis=0)
+
+
+def power_per_step(
+    game: Game,
+    on_values: np.ndarray,
+    branch_values: list[tuple[int, int, np.ndarray]],
+    aggregate: Aggregate,
+) -> np.ndarray:
+    """``(T, N)``: aggregate_j power_t(i, j) at every on-policy step t for every ego i.
 
     ``branch_values`` holds ``(t, j, value)``: ``value`` is the ``(N,)`` return of j's deviation at ``t``.
     """
@@ -127,11 +137,38 @@ def power_from_branches(
     for t, j, v in branch_values:
         worst[t, j] = np.minimum(worst[t, j], v)
     power = on_values[:, None, :] - worst  # (T, j, i) >= 0: the on-policy action is among j's actions
-    total = np.zeros(n)
+    out = np.zeros((T, n))
     for i in range(n):
         cops = [j for j in range(n) if j != i]
-        total[i] = BATCH_AGGREGATES[aggregate](power[:, cops, i]).sum()
-    return total
+        out[:, i] = BATCH_AGGREGATES[aggregate](power[:, cops, i])
+    return out
+
+
+def episode_power(
+    game: Game,
+    actors: Mapping[int, Actor],
+    rng: np.random.Generator,
+    *,
+    deterministic: bool = True,
+    aggregate: Aggregate = "mean",
+) -> tuple[list[Hashable], np.ndarray, np.ndarray, np.ndarray]:
+    """One episode's states, rewards ``(T, N)``, return-to-go ``(T, N)`` and per-step power ``(T, N)``."""
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * game.horizon + 100))
+    states, joints, rewards = on_policy_trajectory(game, actors, rng, deterministic)
+    n = game.num_agents
+    if not states:
+        return [], np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n))
+    end = step_states(game, [states[-1]], joints[-1:], rng)[0][0]
+    on_values = np.cumsum(rewards[::-1], axis=0)[::-1]  # return-to-go (undiscounted, as in Table 4)
+    branches = deviation_branches(game, states, joints, rng)
+    if deterministic and game.deterministic_transitions:
+        values = DeterministicValues(game, actors, rng)
+        values.seed_trajectory(states, rewards, end)
+        values.expand([s2 for *_, s2, _ in branches])
+        bv = [(t, j, r + values.value(s2)) for t, j, _, s2, r in branches]
+    else:
+        bv = [(t, j, r + sampled_return(game, actors, s2, rng, deterministic)) for t, j, _, s2, r in branches]
+    return states, rewards, on_values, power_per_step(game, on_values, bv, aggregate)
 
 
 def rollout_power(
@@ -145,28 +182,12 @@ def rollout_power(
 ) -> tuple[np.ndarray, np.ndarray, list[Hashable]]:
     """Mean over episodes of every agent's task return and power; also the first episode's states."""
     rng = np.random.default_rng(seed)
-    exact = deterministic and getattr(game, "deterministic_transitions", False)
     tasks, powers = [], []
     first_states: list[Hashable] = []
-    sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * game.horizon + 100))
     for _ in range(episodes):
-        states, joints, rewards = on_policy_trajectory(game, actors, rng, deterministic)
-        if not states:
-            tasks.append(np.zeros(game.num_agents))
-            powers.append(np.zeros(game.num_agents))
-            continue
-        end = step_states(game, [states[-1]], joints[-1:], rng)[0][0]
-        on_values = np.cumsum(rewards[::-1], axis=0)[::-1]  # return-to-go (undiscounted, as in Table 4)
-        branches = deviation_branches(game, states, joints, rng)
-        if exact:
-            values = DeterministicValues(game, actors, rng)
-            values.seed_trajectory(states, rewards, end)
-            values.expand([s2 for *_, s2, _ in branches])
-            bv = [(t, j, r + values.value(s2)) for t, j, _, s2, r in branches]
-        else:
-            bv = [(t, j, r + sampled_return(game, actors, s2, rng, deterministic)) for t, j, _, s2, r in branches]
-        tasks.append(on_values[0])
-        powers.append(power_from_branches(game, on_values, bv, aggregate))
+        states, _, on_values, per_step = episode_power(game, actors, rng, deterministic=deterministic, aggregate=aggregate)
+        tasks.append(on_values[0] if len(on_values) else np.zeros(game.num_agents))
+        powers.append(per_step.sum(axis=0))
         first_states = first_states or states
     return np.mean(tasks, axis=0), np.mean(powers, axis=0), first_states
 
