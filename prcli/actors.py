@@ -47,7 +47,12 @@ class ModelActor:
 
 
 class GameDefaultActor:
-    """The game file's on-policy behaviour for one agent (e.g. the coin game's 90% accepters)."""
+    """The game file's on-policy behaviour for one agent (e.g. the coin game's 90% accepters).
+
+    It is part of the game, not a learned policy, so evaluation never determinises it.
+    """
+
+    keep_stochastic = True
 
     def __init__(self, game: Game, agent: int) -> None:
         self.game, self.agent = game, agent
@@ -64,6 +69,11 @@ class FixedActionActor:
 
     def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
         return np.broadcast_to(self.row, (len(states), len(self.row)))
+
+
+def is_determinised(actor: Actor, deterministic: bool) -> bool:
+    """Whether evaluation plays ``actor``'s argmax: learned policies yes, the game's own behaviour never."""
+    return deterministic and not getattr(actor, "keep_stochastic", False)
 
 
 def sample_actions(probs: np.ndarray, rng: np.random.Generator, deterministic: bool = False) -> np.ndarray:

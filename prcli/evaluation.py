@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from prcli.actors import Actor, observe
+from prcli.actors import Actor, is_determinised, observe
 from prcli.errors import PrcliError
 from prcli.games.base import Game
 from prcli.power import Aggregate, ExactPower
@@ -33,7 +33,7 @@ class ActorPolicy:
         key = (agent, state)
         if key not in self._cache:
             p = np.asarray(self.actors[agent].probs([state], observe(self.game, [state], agent))[0], dtype=float)
-            if self.deterministic:
+            if is_determinised(self.actors[agent], self.deterministic):
                 p = np.eye(len(p))[int(p.argmax())]
             self._cache[key] = p / p.sum()
         return self._cache[key]

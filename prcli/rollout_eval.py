@@ -23,7 +23,7 @@ from collections.abc import Hashable, Mapping, Sequence
 
 import numpy as np
 
-from prcli.actors import Actor, observe, sample_actions
+from prcli.actors import Actor, is_determinised, observe, sample_actions
 from prcli.games.base import Game
 from prcli.power import BATCH_AGGREGATES, Aggregate
 from prcli.wrappers.ego_vec_env import step_states
@@ -35,7 +35,8 @@ def joint_actions_for(
     """``(n, N)`` joint actions: one batched forward per agent over ``states``."""
     joint = np.empty((len(states), game.num_agents), dtype=int)
     for i in range(game.num_agents):
-        joint[:, i] = sample_actions(actors[i].probs(states, observe(game, states, i)), rng, deterministic)
+        probs = actors[i].probs(states, observe(game, states, i))
+        joint[:, i] = sample_actions(probs, rng, is_determinised(actors[i], deterministic))
     return joint
 
 
@@ -161,7 +162,7 @@ def episode_power(
     end = step_states(game, [states[-1]], joints[-1:], rng)[0][0]
     on_values = np.cumsum(rewards[::-1], axis=0)[::-1]  # return-to-go (undiscounted, as in Table 4)
     branches = deviation_branches(game, states, joints, rng)
-    if deterministic and game.deterministic_transitions:
+    if game.deterministic_transitions and all(is_determinised(a, deterministic) for a in actors.values()):
         values = DeterministicValues(game, actors, rng)
         values.seed_trajectory(states, rewards, end)
         values.expand([s2 for *_, s2, _ in branches])

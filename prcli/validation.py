@@ -17,9 +17,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from prcli.config import METHODS, format_validation_error, load_config
 from prcli.errors import PrcliError
+from prcli.evaluation import evaluate
 from prcli.games import load_game
 from prcli.io import atomic_write_json, atomic_write_text
-from prcli.runs import run_name
+from prcli.runs import load_run_actors, run_name
 from prcli.solve import TOL, solve
 from prcli.trainer import run_or_reuse
 
@@ -64,6 +65,9 @@ def _run(cfg_path: Path, method: str, lam: float, seed: int, runs_dir: Path) -> 
     final, how = run_or_reuse(cfg, run_dir)
     if how != "reused" or not timing.exists():
         atomic_write_json(timing, {"wall_s": time.perf_counter() - t0})
+    # re-evaluate the saved policies with the current evaluator, so a report never mixes versions
+    _, game, actors = load_run_actors(run_dir)
+    final = evaluate(game, actors, cfg.lam, aggregate=cfg.aggregate).to_json()
     return final, json.loads(timing.read_text())["wall_s"], run_dir
 
 

@@ -170,3 +170,14 @@ def test_eval_corrupt_run_dir(tmp_path: Path) -> None:
     (run / "models" / "agent_player_0.zip").write_bytes(b"garbage")
     result = runner.invoke(app, ["eval", str(run)])
     assert result.exit_code == 2 and "corrupt model file" in result.stderr
+
+
+def test_eval_keeps_the_games_own_stochastic_coplayers() -> None:
+    """Determinising applies to policies, not to the coin game's 90%-accepters (prcli solve's model)."""
+    result = runner.invoke(app, ["eval", "--env", "coin_division", "--policy", "P0=0-0-0-0-0-5", "--lambda", "0.1", "--json"])
+    assert result.exit_code == 0, result.output
+    ev = json.loads(result.stdout)
+    sol = json.loads(runner.invoke(app, ["solve", "coin_division", "-l", "0.1", "--ego", "P0", "--json"]).stdout)
+    ref = next(a for a in sol["results"][0]["actions"] if a["name"] == "0-0-0-0-0-5")
+    assert ev["task_reward_per_agent"]["P0"] == pytest.approx(ref["task"])
+    assert ev["power"]["P0"] == pytest.approx(ref["power"])
