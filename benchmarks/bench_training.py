@@ -45,6 +45,7 @@ sys.path.insert(0, str(ROOT))
 from prcli.actors import GameDefaultActor, ModelActor  # noqa: E402
 from prcli.config import load_config  # noqa: E402
 from prcli.games import CoinDivisionGame, load_game  # noqa: E402
+from prcli.networks import policy_kwargs  # noqa: E402
 from prcli.state_buffer import StateBuffer  # noqa: E402
 from prcli.trainer import ppo_kwargs, seed_everything  # noqa: E402
 from prcli.values import CriticValue  # noqa: E402
@@ -84,8 +85,8 @@ def make_ppo(env, cfg, ppo_cfg, seed: int) -> PPO:
     """As ``AlternatingTrainer._ppo``."""
     kw = ppo_kwargs(ppo_cfg)
     kw["batch_size"] = min(kw["batch_size"], kw["n_steps"] * env.num_envs)
-    policy_kwargs = {"net_arch": list(cfg.network.hidden)}
-    return PPO("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **kw)
+    pk = policy_kwargs(cfg.network.arch, cfg.network.hidden, env.observation_space)
+    return PPO("MlpPolicy", env, policy_kwargs=pk, seed=seed, device="cpu", verbose=0, **kw)
 
 
 def build_variants(game, cfg, exhaustive: bool) -> dict[str, PPO]:
@@ -175,6 +176,7 @@ def profile(model: PPO, steps: int, top: int = 15) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--game", default="larger_attack_defense", help="game name in envs/")
+    parser.add_argument("--config", default=None, help="training config (default: configs/<game>.yaml if it exists)")
     parser.add_argument("--steps", type=int, default=8192, help="env steps per timed learn() call")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--no-exhaustive", dest="exhaustive", action="store_false", help="skip PRIM with exhaustive search")
@@ -182,7 +184,8 @@ def main() -> int:
     args = parser.parse_args()
 
     torch.set_num_threads(1)
-    cfg = load_config(None, {"env": args.game})
+    path = Path(args.config) if args.config else Path("configs") / f"{args.game}.yaml"
+    cfg = load_config(path if path.is_file() else None, {"env": args.game})
     seed_everything(cfg.seed)
     game = load_game(cfg.env)
     models = build_variants(game, cfg, args.exhaustive)
