@@ -8,7 +8,7 @@ the step's 1-step adversarial power on each agent from :func:`prcli.rollout_eval
 from __future__ import annotations
 
 import os
-from collections.abc import Hashable, Mapping
+from collections.abc import Callable, Hashable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +54,13 @@ def annotate(frame: np.ndarray, lines: list[str]) -> Any:
     return out
 
 
+def _saver(img: Any, **kwargs: Any) -> Callable[[Path], None]:
+    def save(tmp: Path) -> None:
+        img.save(tmp, **kwargs)
+
+    return save
+
+
 def render_episode(
     game: Game,
     actors: Mapping[int, Actor],
@@ -76,12 +83,10 @@ def render_episode(
             "power on " + "  ".join(f"{a}: {power[t, i]:.1f}" for i, a in enumerate(game.agents)),
         ]
         img = annotate(frame_of(game, s), lines)
-        atomic_write(out_dir / f"frame_{t:03d}.png", lambda tmp, img=img: img.save(tmp, format="PNG"))
+        atomic_write(out_dir / f"frame_{t:03d}.png", _saver(img, format="PNG"))
         images.append(img)
-    atomic_write(
-        out_dir / "episode.gif",
-        lambda tmp: images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=1000 // fps, loop=0),
-    )
+    gif = _saver(images[0], format="GIF", save_all=True, append_images=images[1:], duration=1000 // fps, loop=0)
+    atomic_write(out_dir / "episode.gif", gif)
     peak = int(power.sum(axis=1).argmax())
     summary = {
         "game": game.name,

@@ -13,7 +13,7 @@ from prcli.games import CoinDivisionGame, list_games, load_game, random_markov_g
 from prcli.games.coins import allocations
 
 ROOT = Path(__file__).resolve().parents[1]
-GAME_FILES = sorted((ROOT / "envs").glob("*.toml"))
+GAME_FILES = sorted([*(ROOT / "envs").glob("*.toml"), *(ROOT / "envs").glob("*.layout")])
 
 
 @pytest.mark.parametrize("path", GAME_FILES, ids=lambda p: p.stem)

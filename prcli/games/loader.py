@@ -1,7 +1,13 @@
-"""Find and parse game files (TOML) by name or path."""
+"""Find and parse game files by name or path: TOML games and Overcooked ``.layout`` kitchens.
+
+The reader is chosen by the file's suffix. A ``.layout`` file is the ``overcooked`` package's format,
+a Python dict literal with a ``"grid"`` string (prcli reads it with ``ast.literal_eval``, never ``eval``);
+its game type defaults to ``overcooked``.
+"""
 
 from __future__ import annotations
 
+import ast
 import os
 import tomllib
 from collections.abc import Callable, Mapping
@@ -14,12 +20,43 @@ from prcli.games.coins import CoinDivisionGame
 from prcli.games.markov import MarkovGame
 from prcli.games.matrix import MatrixGame
 
+
+def _overcooked_from_spec(name: str, spec: Mapping[str, Any]) -> Game:
+    """Imported on demand: the simulator pulls in opencv (and with it libGL)."""
+    try:
+        from prcli.games.overcooked import OvercookedGame
+    except ImportError as e:
+        raise PrcliError(f"Overcooked kitchens need the 'overcooked' package: pip install 'overcooked>=0.2.1' ({e})") from e
+    return OvercookedGame.from_spec(name, spec)
+
+
 GAME_TYPES: dict[str, Callable[[str, Mapping[str, Any]], Game]] = {
     "matrix": MatrixGame.from_spec,
     "coin_division": CoinDivisionGame.from_spec,
     "markov": MarkovGame.from_spec,
+    "overcooked": _overcooked_from_spec,
 }
-GAME_SUFFIXES = (".toml",)
+GAME_SUFFIXES = (".toml", ".layout")
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise GameFileError(f"{path}: not valid TOML: {e}") from e
+
+
+def _read_layout(path: Path) -> dict[str, Any]:
+    try:
+        spec = ast.literal_eval(path.read_text())
+    except (SyntaxError, ValueError, TypeError, MemoryError, RecursionError, UnicodeDecodeError) as e:
+        raise GameFileError(f"{path}: not a valid layout (a Python dict literal with a 'grid' string): {e}") from e
+    if not isinstance(spec, dict) or not all(isinstance(k, str) for k in spec):
+        raise GameFileError(f"{path}: a layout must be a dict literal with string keys, got {type(spec).__name__}")
+    return {"type": "overcooked", **spec}
+
+
+READERS: dict[str, Callable[[Path], dict[str, Any]]] = {".toml": _read_toml, ".layout": _read_layout}
 
 
 def find_envs_dir() -> Path:
@@ -27,7 +64,7 @@ def find_envs_dir() -> Path:
     if env := os.environ.get("PRCLI_ENVS"):
         return Path(env)
     cwd = Path.cwd() / "envs"
-    if cwd.is_dir() and any(cwd.glob("*.toml")):
+    if cwd.is_dir() and any(p.suffix in GAME_SUFFIXES for p in cwd.iterdir()):
         return cwd
     return Path(__file__).resolve().parents[2] / "envs"
 
@@ -35,7 +72,7 @@ def find_envs_dir() -> Path:
 def list_games() -> dict[str, Path]:
     """Every game file in the game directory, by name (file stem)."""
     root = find_envs_dir()
-    return {p.stem: p for p in sorted(root.glob("*.toml"))} if root.is_dir() else {}
+    return {p.stem: p for p in sorted(root.iterdir()) if p.suffix in GAME_SUFFIXES} if root.is_dir() else {}
 
 
 def load_game(game: str | Path) -> Game:
@@ -48,10 +85,7 @@ def load_game(game: str | Path) -> Game:
                 raise PrcliError(f"game file {str(game)!r} does not exist")
             raise unknown_choice("game", str(game), known)
         path = known[str(game)]
-    try:
-        spec = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise GameFileError(f"{path}: not valid TOML: {e}") from e
+    spec = READERS[path.suffix](path)
     kind = spec.get("type")
     if kind not in GAME_TYPES:
         raise GameFileError(f"{path}: unknown game type {kind!r}; expected one of {sorted(GAME_TYPES)}")
