@@ -362,32 +362,33 @@ class OvercookedGame(Game):
         return KitchenState(int(sim.timestep), chefs, objects)
 
     def step(self, state: KitchenState, joint_action: JointAction) -> KitchenStep:
-        """One joint step with the team reward, the soups delivered and the number of explosions."""
+        """One joint step with the team reward, the soups delivered and the number of explosions.
+
+        The simulator resolves INTERACTs one chef at a time in player order; we do the same, one chef per
+        call, so an explosion is judged on the pot as the earlier chef left it (e.g. chef 0 serving the
+        onion soup out of the pot just before chef 1 drops a tomato into it is no explosion).
+        """
         actions = tuple(SIM_ACTIONS[a] for a in joint_action)
         sim = self.to_sim(state)
         events: dict[str, list[bool]] = {e: [False, False] for e in EVENT_TYPES}
-        sparse, _shaped = self.mdp.resolve_interacts(sim, actions, events)
+        sparse_total, explosions = 0.0, 0
+        for i, action in enumerate(actions):
+            if action != Action.INTERACT:
+                continue
+            chef = sim.players[i]
+            held = None if chef.held_object is None else chef.held_object.name
+            pot = Action.move_in_direction(chef.position, chef.orientation)
+            before = sim.objects[pot].ingredients if pot in sim.objects and hasattr(sim.objects[pot], "ingredients") else ()
+            solo = tuple(Action.INTERACT if k == i else Action.STAY for k in range(len(actions)))
+            sparse, _shaped = self.mdp.resolve_interacts(sim, solo, events)
+            sparse_total += float(sum(sparse))
+            if self.explosion_penalty and held in INGREDIENTS and events[f"potting_{held}"][i]:
+                explosions += any(x != held for x in before)
         self.mdp.resolve_movement(sim, actions)
         self.mdp.step_environment_effects(sim)
         delivered = tuple(cast(Soup, c.held) for c, done in zip(state.chefs, events["soup_delivery"], strict=True) if done)
-        explosions = self._explosions(state, events) if self.explosion_penalty else 0
-        reward = float(sum(sparse)) + self.explosion_penalty * explosions
+        reward = sparse_total + self.explosion_penalty * explosions
         return KitchenStep(self.from_sim(sim), reward, delivered, explosions)
-
-    @staticmethod
-    def _explosions(state: KitchenState, events: Mapping[str, list[bool]]) -> int:
-        """Insertions into a pot that already held the other kind, replayed in the simulator's player order."""
-        contents: dict[Pos, tuple[str, ...]] = {}
-        count = 0
-        for i, chef in enumerate(state.chefs):
-            held = chef.held
-            if held not in INGREDIENTS or not events[f"potting_{held}"][i]:
-                continue
-            pot = (chef.pos[0] + chef.facing[0], chef.pos[1] + chef.facing[1])
-            inside = contents.get(pot, ingredients_of(state.object_at(pot)))
-            count += any(x != held for x in inside)
-            contents[pot] = (*inside, cast(str, held))
-        return count
 
     def _encode_both(self, state: KitchenState) -> tuple[np.ndarray, ...]:
         """Both agents' views of the simulator's lossless encoding, ``[layer, y, x]``.
