@@ -78,13 +78,26 @@ class _Uniform:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--game", default="close_pot_far_pot")
-    ap.add_argument("--policy", choices=["cnn", "mlp"], default="cnn")
+    ap.add_argument("--policy", choices=["cnn", "mlp", "scripted", "run"], default="cnn",
+                    help="untrained CNN/MLP policies, prcli.scripted's one_shared chefs, or a trained run (--run)")
+    ap.add_argument("--run", default=None, help="run directory for --policy run")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     torch.set_num_threads(1)
     game = load_game(args.game)
-    actors = make_actors(game, args.policy, args.seed)
+    if args.policy == "scripted":
+        from prcli.scripted import one_shared
+
+        actors: dict[int, Actor] = dict(enumerate(one_shared(game)))
+    elif args.policy == "run":
+        from pathlib import Path
+
+        from prcli.runs import load_run_actors
+
+        _, game, actors = load_run_actors(Path(args.run))
+    else:
+        actors = make_actors(game, args.policy, args.seed)
     ours, naive = [], []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
@@ -95,7 +108,7 @@ def main() -> None:
         naive.append(time.perf_counter() - t0)
         assert np.allclose(task, task_n) and np.allclose(power, power_n), (task, task_n, power, power_n)
     mo, mn = statistics.median(ours), statistics.median(naive)
-    print(f"game={args.game} horizon={game.horizon} policy={args.policy} (untrained, determinised), 1 torch thread")
+    print(f"game={game.name} horizon={game.horizon} policy={args.policy} (determinised), 1 torch thread")
     print(f"task return {task.tolist()}  power {power.tolist()}  (naive agrees exactly)")
     print(f"prcli rollout_power : median {mo:.2f} s  (min {min(ours):.2f}, max {max(ours):.2f})")
     print(f"naive per-branch    : median {mn:.2f} s  (min {min(naive):.2f}, max {max(naive):.2f})")
