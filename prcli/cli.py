@@ -265,38 +265,25 @@ def eval_cmd(
     run_dir: Annotated[Path | None, typer.Argument(help="A run directory written by `prcli train`.")] = None,
     env: Annotated[str | None, typer.Option("--env", help="Evaluate fixed policies on this game (no run directory).")] = None,
     policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy.")] = None,
     lam: Annotated[float | None, typer.Option("--lambda", help="λ for the PR objective (default: the run's).")] = None,
     episodes: Annotated[int, typer.Option(help="Episodes (the exact evaluator needs one).")] = 1,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Ground-truth task reward, power on each agent and PR objective (Table 4's columns)."""
-    from prcli.actors import GameDefaultActor
     from prcli.errors import check_lambda
     from prcli.evaluation import evaluate
-    from prcli.games import load_game
     from prcli.io import atomic_write_json
-    from prcli.runs import load_run_actors, parse_policy_overrides
+    from prcli.runs import resolve_actors
 
     if episodes < 1:
         raise PrcliError(f"--episodes must be >= 1, got {episodes}")
-    if run_dir is not None:
-        cfg, game, actors = load_run_actors(run_dir)
-        lam_value, aggregate = (cfg.lam if lam is None else lam), cfg.aggregate
-    elif env is not None:
-        game = load_game(env)
-        actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
-        lam_value, aggregate = (0.0 if lam is None else lam), "mean"
-    else:
-        raise PrcliError("give a run directory, or --env GAME with --policy AGENT=ACTION for fixed policies")
-    actors.update(parse_policy_overrides(game, policy or []))
+    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    lam_value = (cfg.lam if cfg is not None else 0.0) if lam is None else lam
+    aggregate = cfg.aggregate if cfg is not None else "mean"
     res = evaluate(
-        game,
-        actors,
-        check_lambda(lam_value),
-        deterministic=not stochastic,
-        aggregate=aggregate,  # type: ignore[arg-type]
-        episodes=episodes,
+        game, actors, check_lambda(lam_value), deterministic=not stochastic, aggregate=aggregate, episodes=episodes
     ).to_json()
     if run_dir is not None:
         atomic_write_json(run_dir / f"eval_{'stochastic' if stochastic else 'deterministic'}.json", res)
@@ -309,7 +296,7 @@ def eval_cmd(
         "power on agent",
         "PR objective",
         "greedy first action",
-        title=f"{game.name}: ground truth, λ = {res['lambda']:g}",
+        title=f"{game.name}: ground truth ({res['method']}), λ = {res['lambda']:g}",
     )
     for a in game.agents:
         table.add_row(
@@ -320,6 +307,35 @@ def eval_cmd(
             res["greedy_actions"][a],
         )
     console.print(table)
+
+
+@app.command("render")
+@boundary
+def render_cmd(
+    run_dir: Annotated[Path | None, typer.Argument(help="A run directory written by `prcli train`.")] = None,
+    env: Annotated[str | None, typer.Option("--env", help="Render scripted/fixed policies on this kitchen instead.")] = None,
+    scripted: Annotated[
+        str | None, typer.Option(help="Both chefs play a scripted strategy (assembly_line, one_shared, both_private).")
+    ] = None,
+    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory (default RUN_DIR/render or results/renders/<game>_<strategy>).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed (matters only for stochastic parts).")] = 0,
+) -> None:
+    """An episode as PNG frames + GIF, each frame annotated with the step's ground-truth power on each agent."""
+    from prcli.render import render_episode
+    from prcli.runs import resolve_actors
+
+    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    if out is None:
+        out = run_dir / "render" if run_dir is not None else Path("results/renders") / f"{game.name}_{scripted or 'policy'}"
+    summary = render_episode(game, actors, out, aggregate=cfg.aggregate if cfg is not None else "mean", seed=seed)
+    console.print(
+        f"{summary['steps']} frames, task return {summary['task_return']:g}, power {summary['power_total']}; "
+        f"peak power at step {summary['peak_power_step']}: {summary['peak_state']}"
+    )
+    console.print(f"wrote {out}/episode.gif, {out}/frame_*.png, {out}/power.json")
 
 
 @app.command("validate")
@@ -394,3 +410,16 @@ def demo_cmd(
 def main() -> None:
     """Console-script entry point."""
     app()
+
+
+from prcli.stress_cli import stress_cmd  # noqa: E402
+
+app.command("stress")(stress_cmd)
+
+
+# ---- experiment grids (issue 5): the commands live in prcli.sweep_cli, wrapped in this module's boundary ----
+from prcli.sweep_cli import plot_curves_cmd, sweep_cmd, table_cmd  # noqa: E402
+
+app.command("sweep")(boundary(sweep_cmd))
+app.command("table")(boundary(table_cmd))
+plot_app.command("curves")(boundary(plot_curves_cmd))

@@ -22,7 +22,7 @@ from prcli.power import Aggregate
 from prcli.rollout_eval import episode_power
 
 
-def overcooked_frame(game: Any, state: Hashable, scale: int = 2) -> np.ndarray:
+def overcooked_frame(game: Any, state: Hashable, scale: int = 4) -> np.ndarray:
     """RGB ``(H, W, 3)`` picture of a kitchen state via the simulator's ``StateVisualizer``."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # headless pygame
     import pygame

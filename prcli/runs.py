@@ -59,3 +59,34 @@ def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
         i = game.agent_index(agent)
         out[i] = FixedActionActor(game.action_index(i, action), game.num_actions(i))
     return out
+
+
+def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
+    """Both chefs of a kitchen playing one of ``prcli.scripted.STRATEGIES`` (e.g. ``one_shared``)."""
+    if not hasattr(game, "mdp"):
+        raise PrcliError(f"scripted strategies are for the Overcooked kitchens; {game.name!r} is not one")
+    from prcli.scripted import STRATEGIES
+
+    if strategy not in STRATEGIES:
+        raise PrcliError(f"unknown strategy {strategy!r}; expected one of {sorted(STRATEGIES)}")
+    return dict(enumerate(STRATEGIES[strategy](game)))
+
+
+def resolve_actors(
+    run_dir: Path | None, env: str | None, policy: list[str] | None, scripted: str | None
+) -> tuple[TrainConfig | None, Game, dict[int, Actor]]:
+    """The policies a command evaluates: a run's models, or a game's default/scripted/fixed policies."""
+    cfg: TrainConfig | None = None
+    if run_dir is not None:
+        if env is not None:
+            raise PrcliError("give a run directory or --env, not both")
+        cfg, game, actors = load_run_actors(run_dir)
+    elif env is not None:
+        game = load_game(env)
+        actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+    else:
+        raise PrcliError("give a run directory, or --env GAME (with --scripted STRATEGY or --policy AGENT=ACTION)")
+    if scripted is not None:
+        actors.update(scripted_actors(game, scripted))
+    actors.update(parse_policy_overrides(game, policy or []))
+    return cfg, game, actors

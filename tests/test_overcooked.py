@@ -420,3 +420,25 @@ def test_layouts_are_literals_never_evaluated(tmp_path: Path, text: str) -> None
     path.write_text(text)
     with pytest.raises(GameFileError, match="not a valid layout"):
         load_game(path)
+
+
+def test_render_and_eval_scripted_kitchen(tmp_path: Path) -> None:
+    import json
+
+    from typer.testing import CliRunner
+
+    from prcli.cli import app
+
+    runner = CliRunner()
+    out = tmp_path / "render"
+    result = runner.invoke(app, ["render", "--env", "close_pot_far_pot", "--scripted", "both_private", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert len(list(out.glob("frame_*.png"))) == 105 and (out / "episode.gif").stat().st_size > 10_000
+    summary = json.loads((out / "power.json").read_text())
+    ev = json.loads(runner.invoke(app, ["eval", "--env", "close_pot_far_pot", "--scripted", "both_private", "--json"]).stdout)
+    assert summary["task_return"] == ev["task_reward"] == 160.0  # 8 soups
+    assert summary["power_total"] == ev["power"]
+    bad = runner.invoke(app, ["render", "--env", "attack_defense", "--out", str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "has no renderer" in bad.stderr and not (tmp_path / "x").exists()
+    bad = runner.invoke(app, ["eval", "--env", "close_pot_far_pot", "--scripted", "nope"])
+    assert bad.exit_code == 2 and "unknown strategy 'nope'" in bad.stderr
