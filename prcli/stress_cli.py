@@ -31,6 +31,7 @@ def stress_cmd(
     ] = 0,
     env: Annotated[str | None, typer.Option("--env", help="Stress fixed policies on this game (no run directory).")] = None,
     policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy (with --env).")] = None,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
     faults_config: Annotated[
         Path, typer.Option("--faults-config", help="YAML of named fault models (default configs/faults.yaml).")
@@ -56,6 +57,7 @@ def _stress(
     seed: int,
     env: str | None,
     policy: list[str] | None,
+    scripted: str | None,
     stochastic: bool,
     faults_config: Path,
     as_json: bool,
@@ -70,7 +72,9 @@ def _stress(
     faults = select_faults(catalog, fault, prob=prob, k=k, action=action, coplayer=coplayer)
     if episodes < 1:
         raise PrcliError(f"--episodes must be >= 1, got {episodes}")
-    game, runs = _load_runs(run_dirs or [], env, policy or [], adversaries=any(m.type == "learned" for _, m in faults))
+    game, runs = _load_runs(
+        run_dirs or [], env, policy or [], adversaries=any(m.type == "learned" for _, m in faults), scripted=scripted
+    )
     res = stress_test(game, runs, faults, episodes=episodes, seed=seed, deterministic=not stochastic).to_json()
     if out is not None:
         atomic_write_json(out, res)
@@ -84,11 +88,13 @@ def _stress(
         console.print(f"wrote {out}")
 
 
-def _load_runs(run_dirs: list[Path], env: str | None, policy: list[str], *, adversaries: bool) -> tuple[Game, list[RunPolicies]]:
+def _load_runs(
+    run_dirs: list[Path], env: str | None, policy: list[str], *, adversaries: bool, scripted: str | None = None
+) -> tuple[Game, list[RunPolicies]]:
     """The game and every run's policies (``--policy`` overrides applied); all runs must share one game."""
     from prcli.actors import Actor, GameDefaultActor
     from prcli.games import load_game
-    from prcli.runs import load_run_actors, load_run_config, parse_policy_overrides
+    from prcli.runs import load_run_actors, load_run_config, parse_policy_overrides, scripted_actors
     from prcli.stress import load_adversaries
 
     if run_dirs and env is not None:
@@ -98,8 +104,11 @@ def _load_runs(run_dirs: list[Path], env: str | None, policy: list[str], *, adve
             raise PrcliError("give run directories, or --env GAME with --policy AGENT=ACTION for fixed policies")
         game = load_game(env)
         actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+        if scripted is not None:
+            actors.update(scripted_actors(game, scripted))
         actors.update(parse_policy_overrides(game, policy))
-        return game, [RunPolicies(" ".join([f"--env {env}", *(f"--policy {p}" for p in policy)]), actors)]
+        label = " ".join([f"--env {env}", *([f"--scripted {scripted}"] if scripted else []), *(f"--policy {p}" for p in policy)])
+        return game, [RunPolicies(label, actors)]
     names = {d: load_game(load_run_config(d).env).name for d in run_dirs}  # before loading any model
     if len(set(names.values())) > 1:
         raise PrcliError("all runs must be on one game; got " + ", ".join(f"{d} ({g})" for d, g in names.items()))
