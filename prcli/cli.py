@@ -220,7 +220,7 @@ def train_cmd(
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM."""
-    from prcli.config import METHODS, load_config
+    from prcli.config import METHODS, default_config_for, load_config
     from prcli.errors import unknown_choice
     from prcli.runs import run_name
     from prcli.trainer import resume_run, start_run
@@ -234,6 +234,9 @@ def train_cmd(
     else:
         if method is not None and method not in METHODS:
             raise unknown_choice("method", method, METHODS)
+        if config is None and env is not None and (default := default_config_for(env)) is not None:
+            config = default  # the game's own base config, e.g. configs/close_pot_far_pot.yaml (CNN, DR)
+            console.print(f"using {config} as the base config for {env}")
         cfg = load_config(
             config,
             _overrides(

@@ -111,7 +111,12 @@ class TrainConfig(Strict):
     @property
     def iterations(self) -> int:
         """Number of alternation iterations implied by ``total_steps`` (derived, never written back)."""
-        return max(1, -(-self.total_steps // self.agent_phase_steps))
+        return max(1, -(-self.total_steps // self.phase_steps))
+
+    @property
+    def phase_steps(self) -> int:
+        """Env steps per agent per iteration: ``agent_phase_steps``, capped by ``total_steps`` (derived)."""
+        return min(self.agent_phase_steps, self.total_steps)
 
     @property
     def uses_adversary(self) -> bool:
@@ -149,6 +154,14 @@ def find_config(name: str) -> Path:
         if cand.is_file():
             return cand
     raise PrcliError(f"config {name!r} not found (looked in ./configs and the repository's configs/)")
+
+
+def default_config_for(env: str) -> Path | None:
+    """``configs/<game>.yaml`` for a game name, if the project ships one (the game's base config)."""
+    try:
+        return find_config(Path(env).stem)
+    except PrcliError:
+        return None
 
 
 def load_config(path: Path | None = None, overrides: dict[str, Any] | None = None) -> TrainConfig:

@@ -271,7 +271,7 @@ class AlternatingTrainer:
         """Run the remaining iterations, checkpointing after each; return the final evaluation."""
         cfg = self.cfg
         schedules = {
-            i: EntropySchedule(cfg.ppo.ent_coef, cfg.ppo.ent_coef_final, cfg.iterations * cfg.agent_phase_steps)
+            i: EntropySchedule(cfg.ppo.ent_coef, cfg.ppo.ent_coef_final, cfg.iterations * cfg.phase_steps)
             for i in self.learners
         }
         bar = tqdm(
@@ -288,7 +288,7 @@ class AlternatingTrainer:
                 callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
                 if i in self.task_values:
                     callbacks.append(TaskValueTraining(self.task_values[i]))
-                self.agents[i].learn(cfg.agent_phase_steps, reset_num_timesteps=False, callback=callbacks)
+                self.agents[i].learn(cfg.phase_steps, reset_num_timesteps=False, callback=callbacks)
                 stats = self.stats[i].take()
                 name = self.game.agents[i]
                 row[f"train/task_return/{name}"] = stats["task_return"]

@@ -442,3 +442,40 @@ def test_render_and_eval_scripted_kitchen(tmp_path: Path) -> None:
     assert bad.exit_code == 2 and "has no renderer" in bad.stderr and not (tmp_path / "x").exists()
     bad = runner.invoke(app, ["eval", "--env", "close_pot_far_pot", "--scripted", "nope"])
     assert bad.exit_code == 2 and "unknown strategy 'nope'" in bad.stderr
+
+
+def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
+    """`prcli train --env close_pot_far_pot --method prim` (the game's base config), then eval and render."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from prcli.cli import app
+
+    runner = CliRunner()
+    run = tmp_path / "run"
+    args = [
+        "train",
+        "--env",
+        "close_pot_far_pot",
+        "--method",
+        "prim",
+        "--lambda",
+        "0.25",
+        "--steps",
+        "840",
+        "--out",
+        str(run),
+        "--no-progress",
+    ]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    final = json.loads((run / "eval.json").read_text())
+    assert final["method"] == "rollout" and set(final["power"]) == {"player_0", "player_1"}
+    assert (run / "models" / "adversary_player_1_vs_player_0.zip").is_file()
+    ev = json.loads(runner.invoke(app, ["eval", str(run), "--json"]).stdout)
+    assert ev["power"] == final["power"] and ev["task_reward"] == final["task_reward"]
+    result = runner.invoke(app, ["render", str(run)])
+    assert result.exit_code == 0, result.output
+    assert (run / "render" / "episode.gif").is_file()
+    assert json.loads((run / "render" / "power.json").read_text())["power_total"] == final["power"]

@@ -121,7 +121,7 @@ def test_entropy_schedule_is_linear_over_the_run(tmp_path: Path) -> None:
     cfg = _cfg(method="baseline", ppo={"n_steps": 16, "ent_coef": 0.1, "ent_coef_final": 0.0})
     trainer = AlternatingTrainer(cfg, tmp_path / "r", progress=False)
     trainer.train()
-    total = cfg.iterations * cfg.agent_phase_steps
+    total = cfg.iterations * cfg.phase_steps
     last_rollout_start = total - 16 * cfg.n_envs
     assert trainer.agents[0].ent_coef == pytest.approx(0.1 * (1 - last_rollout_start / total))
 
