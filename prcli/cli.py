@@ -11,6 +11,7 @@ from typing import Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from prcli.errors import PrcliError
@@ -41,7 +42,7 @@ def boundary(fn: F) -> F:
         try:
             return fn(*args, **kwargs)
         except PrcliError as e:
-            err_console.print(f"[bold red]error:[/] {e}", highlight=False, soft_wrap=True)
+            err_console.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
             raise typer.Exit(code=2) from None
 
     return wrapper  # type: ignore[return-value]
@@ -408,6 +409,22 @@ def demo_cmd(
     atomic_write_text(out / "table.md", table)
     console.print(table)
     console.print(f"wrote {out / 'table.md'}")
+
+
+@app.command("stress-table")
+@boundary
+def stress_table_cmd(
+    results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files of one game (one per policy).")],
+    out: Annotated[Path, typer.Option(help="Markdown file to write.")],
+) -> None:
+    """Tabulate stress results: rows = policies (methods), columns = fault models."""
+    from prcli.io import atomic_write_text
+    from prcli.stress_tables import load_results, stress_markdown
+
+    loaded = load_results(results)
+    command = "prcli stress-table " + " ".join(str(p) for p in results) + f" --out {out}"
+    atomic_write_text(out, stress_markdown(loaded, command))
+    console.print(f"wrote {out}")
 
 
 def main() -> None:

@@ -271,8 +271,7 @@ class AlternatingTrainer:
         """Run the remaining iterations, checkpointing after each; return the final evaluation."""
         cfg = self.cfg
         schedules = {
-            i: EntropySchedule(cfg.ppo.ent_coef, cfg.ppo.ent_coef_final, cfg.iterations * cfg.phase_steps)
-            for i in self.learners
+            i: EntropySchedule(cfg.ppo.ent_coef, cfg.ppo.ent_coef_final, cfg.iterations * cfg.phase_steps) for i in self.learners
         }
         bar = tqdm(
             total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} λ={cfg.lam:g}", unit="it", disable=not self.progress

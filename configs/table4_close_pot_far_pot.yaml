@@ -1,0 +1,37 @@
+# Table 4 and Fig. 4a/4b of Li & Dennis (AAMAS 2023): Overcooked Close-Pot-Far-Pot at λ = 0.25, 5 seeds.
+#   prcli sweep configs/table4_close_pot_far_pot.yaml          # runs in results/runs/table4_close_pot_far_pot/
+#   prcli table results/runs/table4_close_pot_far_pot --reference paper
+#   prcli plot curves results/runs/table4_close_pot_far_pot --rows baseline,sbpr,prim                      # Fig. 4a
+#   prcli plot curves results/runs/table4_close_pot_far_pot --rows prim,prim_ablate_adv_norm,prim_ablate_adv  # Fig. 4b
+# Row keys match results/paper_reference.yaml (close_pot_far_pot), so the table can show the paper's values.
+base: configs/close_pot_far_pot.yaml
+lambda: 0.25          # the baseline trains without power, but is evaluated at the same λ (its PR objective column)
+seeds: [0, 1, 2, 3, 4]
+rows:
+  baseline:
+    display: Task-only baseline
+    method: baseline
+  sbpr:
+    display: SBPR
+    method: sbpr
+  prim:
+    display: PRIM
+    method: prim
+  prim_ablate_adv_norm:
+    display: PRIM ablate adversary norm
+    method: prim
+    ablation: {no_adversary_norm: true}    # adversary reward without subtracting V_i(s) (Sec. 6, normalisation)
+  prim_ablate_adv:
+    display: PRIM ablate adversary (exhaustive search)
+    method: prim
+    ablation: {no_adversary: true}         # exhaustive search over the co-player's actions instead of a learned adversary
+  prim_ablate_vf:
+    display: PRIM ablate VF
+    method: prim
+    ablation: {no_value_function: true}    # rollouts to the episode end instead of the critic
+    # The paper ran this ablation "for the same amount of time as the other experiments" (Sec. 7.2).
+    # time_budget_s is SET FROM THE MEASURED PER-RUN TIME of the other rows: run the sweep once, read
+    # "Train time (s)" of the PRIM rows in `prcli table results/runs/table4_close_pot_far_pot` (or the
+    # sweep's summary), and put their mean here. 14400 s (4 h) is a placeholder until then. Changing it
+    # changes these runs' config, so finished ablate-VF runs must be moved away to rerun them.
+    time_budget_s: 14400

@@ -1,0 +1,31 @@
+# Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 5 seeds.
+#   prcli sweep configs/table5_explosion.yaml          # runs in results/runs/table5_explosion/
+#   prcli table results/runs/table5_explosion --reference paper
+#   prcli plot curves results/runs/table5_explosion --rows baseline,prim              # Fig. 5a
+#   prcli plot curves results/runs/table5_explosion --rows prim,sbpr                  # Fig. 5b
+#   prcli plot curves results/runs/table5_explosion --rows sbpr,sbpr_interact_oracle  # Fig. 5c
+# Row keys match results/paper_reference.yaml (explosion), so the table can show the paper's values.
+base: configs/explosion.yaml
+lambda: 0.0001        # PRIM's weight; for SBPR the deviation probability p = λ (Sec. 7.3)
+seeds: [0, 1, 2, 3, 4]
+rows:
+  baseline:
+    display: Task-only baseline
+    method: baseline
+  sbpr:
+    display: SBPR
+    method: sbpr
+    # "we adjusted the PPO clip param and maximum grad norm down to 0.1 and lengthened the entropy
+    # schedule" (Sec. 7.3). The schedule is linear over the run, so "longer" here means it decays to a
+    # higher final value (0.1 -> 0.04 instead of 0.1 -> 0.01): entropy stays high for longer.
+    ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.1, ent_coef_final: 0.04}
+  sbpr_interact_oracle:
+    display: SBPR INTERACT adversary
+    method: sbpr
+    # The adversary replaced by one that always plays INTERACT (the "interact oracle", Fig. 5c); same
+    # SBPR tuning as the row above. The paper has 3 trials of this row; we run all 5 seeds.
+    ablation: {fixed_adversary_action: INTERACT}
+    ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.1, ent_coef_final: 0.04}
+  prim:
+    display: PRIM
+    method: prim

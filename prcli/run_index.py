@@ -1,0 +1,133 @@
+"""Run directories under a results directory, grouped by game into table rows (for tables and curves).
+
+A run's row, display name and game come from the ``sweep_row.json`` that ``prcli sweep`` writes;
+without one, from the directory name ``<row>__lam<λ>__seed<s>`` and ``config.yaml``. The rows' order
+is the sweep's (``sweep.json`` beside the run directories), else alphabetical.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from prcli.errors import PrcliError
+
+RUN_DIR = re.compile(r"^(?P<row>.+)__lam(?P<lam>[^_]+)__seed(?P<seed>-?\d+)$")
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run directory; ``final`` is its ``eval.json`` (None while unfinished)."""
+
+    run_dir: Path
+    game: str
+    row: str
+    display: str
+    lam: float | None
+    seed: int | None
+    final: dict[str, Any] | None
+
+
+@dataclass(frozen=True)
+class RowRuns:
+    """The runs (seeds) of one table row."""
+
+    game: str
+    row: str
+    display: str
+    lam: float | None
+    runs: tuple[RunRecord, ...]
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise PrcliError(f"{path}: corrupt JSON ({e}); move the run away or rerun it") from None
+    if not isinstance(data, dict):
+        raise PrcliError(f"{path}: expected a JSON object, got {type(data).__name__}")
+    return data
+
+
+def _config_env(run_dir: Path) -> str | None:
+    try:
+        data = yaml.safe_load((run_dir / "config.yaml").read_text())
+    except (OSError, yaml.YAMLError):
+        return None
+    return str(data["env"]) if isinstance(data, dict) and "env" in data else None
+
+
+def _number(x: Any) -> float | None:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return None
+
+
+def _record(run_dir: Path) -> RunRecord:
+    final = _read_json(run_dir / "eval.json")
+    meta = _read_json(run_dir / "sweep_row.json") or {}
+    m = RUN_DIR.match(run_dir.name)
+    row = str(meta.get("row") or (m["row"] if m else run_dir.name))
+    env = meta.get("game") or _config_env(run_dir)
+    lam = _number(final.get("lambda")) if final else None
+    lam = lam if lam is not None else _number(meta.get("lambda", m["lam"] if m else None))
+    seed = meta.get("seed", int(m["seed"]) if m else None)
+    game = Path(str(env)).stem if env else "unknown_game"
+    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final)
+
+
+def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecord]:
+    """Every run directory under ``results_dir`` (recursively): finished ones, or any with ``metrics.jsonl``."""
+    if not results_dir.is_dir():
+        raise PrcliError(f"results directory {str(results_dir)!r} does not exist")
+    markers = ["eval.json"] if finished_only else ["eval.json", "metrics.jsonl"]
+    dirs = sorted({p.parent for name in markers for p in results_dir.rglob(name) if p.is_file()})
+    return [_record(d) for d in dirs]
+
+
+def _row_order(records: list[RunRecord]) -> dict[str, int]:
+    order: dict[str, int] = {}
+    for sweep_file in sorted({r.run_dir.parent / "sweep.json" for r in records}):
+        for row in (_read_json(sweep_file) or {}).get("rows", []):
+            order.setdefault(str(row.get("name")), len(order))
+    return order
+
+
+def group_rows(records: list[RunRecord]) -> dict[str, list[RowRuns]]:
+    """Records by game, then by row in table order; mixed λ or a repeated seed within a row is a ``PrcliError``."""
+    order = _row_order(records)
+    by_key: dict[tuple[str, str], list[RunRecord]] = {}
+    for r in records:
+        by_key.setdefault((r.game, r.row), []).append(r)
+    out: dict[str, list[RowRuns]] = {}
+    for (game, row), runs in sorted(by_key.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], len(order)), kv[0][1])):
+        lams = sorted({round(r.lam, 12) for r in runs if r.lam is not None and math.isfinite(r.lam)})
+        if len(lams) > 1:
+            dirs = ", ".join(str(r.run_dir) for r in runs[:3])
+            raise PrcliError(
+                f"row {row!r} of {game} mixes λ {lams} (e.g. {dirs}); a table row compares seeds at one λ: "
+                "give each λ its own row or results directory"
+            )
+        seeds = [r.seed for r in runs if r.seed is not None]
+        dup = sorted({s for s in seeds if seeds.count(s) > 1})
+        if dup:
+            raise PrcliError(f"row {row!r} of {game} has several runs with seed {dup[0]}: pass one sweep's results directory")
+        out.setdefault(game, []).append(RowRuns(game, row, runs[0].display, lams[0] if lams else None, tuple(runs)))
+    return out
+
+
+def default_results_dirs(root: Path = Path("results/runs")) -> list[Path]:
+    """The sweeps' runs directories under ``root`` (those holding a ``sweep.json``)."""
+    dirs = sorted(p.parent for p in root.glob("*/sweep.json")) if root.is_dir() else []
+    if not dirs:
+        raise PrcliError(f"no sweep results under {root}/; run `prcli sweep CONFIG` first or pass RESULTS_DIR")
+    return dirs

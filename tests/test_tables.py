@@ -1,0 +1,200 @@
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from prcli.cli import app
+from prcli.errors import PrcliError
+from prcli.run_index import find_runs, group_rows
+from prcli.tables import REFERENCE_FILE, build_table, load_reference, to_latex, to_markdown
+
+runner = CliRunner()
+PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "power_regularization_aamas23.tex"
+AGENTS = ("player_0", "player_1")
+
+
+def make_run(
+    root: Path,
+    row: str,
+    seed: int,
+    *,
+    task: float,
+    power: tuple[float, float],
+    lam: float = 0.25,
+    game: str = "close_pot_far_pot",
+    display: str | None = None,
+    elapsed: float = 10.0,
+    meta: bool = True,
+) -> Path:
+    """A finished run directory as `prcli sweep` leaves it, without training anything."""
+    d = root / f"{row}__lam{lam:g}__seed{seed}"
+    d.mkdir(parents=True)
+    final = {
+        "task_reward": task,
+        "task_reward_per_agent": dict.fromkeys(AGENTS, task),
+        "power": dict(zip(AGENTS, power, strict=True)),
+        "pr_objective": {a: task - lam * p for a, p in zip(AGENTS, power, strict=True)},
+        "lambda": lam,
+        "training": {"iterations": 3, "env_steps": dict.fromkeys(AGENTS, 1000), "elapsed_s": elapsed, "stopped": "completed"},
+    }
+    (d / "eval.json").write_text(json.dumps(final))
+    if meta:
+        info = {"row": row, "display": display or row, "lambda": lam, "seed": seed, "game": game}
+        (d / "sweep_row.json").write_text(json.dumps(info))
+    else:
+        (d / "config.yaml").write_text(yaml.safe_dump({"env": game, "lambda": lam, "seed": seed}))
+    return d
+
+
+def three_seeds(root: Path, row: str, tasks: list[float], powers0: list[float], **kw: Any) -> None:
+    for seed, (t, p) in enumerate(zip(tasks, powers0, strict=True)):
+        make_run(root, row, seed, task=t, power=(p, 2 * p), elapsed=10.0 * (seed + 1), **kw)
+
+
+def test_mean_and_std_over_seeds(tmp_path: Path) -> None:
+    three_seeds(tmp_path, "baseline", [100.0, 104.0, 108.0], [200.0, 210.0, 250.0], display="Task-only baseline")
+    three_seeds(tmp_path, "prim", [94.0, 94.0, 94.6], [80.0, 90.0, 88.0], display="PRIM")
+    (tmp_path / "sweep.json").write_text(json.dumps({"rows": [{"name": "prim"}, {"name": "baseline"}]}))
+    (table,) = [build_table(g, rows) for g, rows in group_rows(find_runs(tmp_path)).items()]
+    assert table.game == "close_pot_far_pot" and table.agents == AGENTS
+    prim, base = table.rows  # sweep.json's order
+    assert (prim.row, base.row, base.display, base.seeds) == ("prim", "baseline", "Task-only baseline", 3)
+    p0 = np.array([200.0, 210.0, 250.0])
+    assert base.task.mean == pytest.approx(104.0) and base.task.std == pytest.approx(np.std([100, 104, 108]))
+    assert base.power[0].mean == pytest.approx(p0.mean()) and base.power[1].std == pytest.approx(np.std(2 * p0))
+    obj0 = np.array([100.0, 104.0, 108.0]) - 0.25 * p0
+    assert base.pr_objective[0].mean == pytest.approx(obj0.mean()) and base.pr_objective[0].std == pytest.approx(obj0.std())
+    assert base.elapsed_s is not None and base.elapsed_s.mean == pytest.approx(20.0)
+    md = to_markdown(table)
+    assert f"| Task-only baseline | 3 | 104.0 ± {np.std([100, 104, 108]):.1f} | {p0.mean():.1f} ± {p0.std():.1f} |" in md
+    assert "(λ = 0.25)" in md and "Agent 0 = player_0" in md
+    assert md.index("| PRIM |") < md.index("| Task-only baseline |")
+
+
+def test_cli_writes_md_tex_csv_with_paper_reference(tmp_path: Path) -> None:
+    runs, out = tmp_path / "runs", tmp_path / "tables"
+    three_seeds(runs, "baseline", [100.0, 104.0, 108.0], [200.0, 210.0, 250.0], display="Task-only baseline")
+    three_seeds(runs, "my_variant", [90.0, 91.0, 92.0], [10.0, 11.0, 12.0], display="A & B_variant")
+    result = runner.invoke(app, ["table", str(runs), "--out", str(out), "--reference", "paper"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.iterdir()) == ["close_pot_far_pot.csv", "close_pot_far_pot.md", "close_pot_far_pot.tex"]
+    md = (out / "close_pot_far_pot.md").read_text()
+    assert "Paper reference: Li & Dennis (AAMAS 2023), Table 4 (λ = 0.25)" in md
+    assert "| Task-only baseline | 5 | 104.9 ± 0.2 | 217.1 ± 47.9 | 203.8 ± 26.1 | 50.6 ± 12.1 | 53.9 ± 6.6 |" in md
+    assert "| A & B_variant | — | — |" in md  # a row the paper does not have
+    tex = (out / "close_pot_far_pot.tex").read_text()
+    assert r"\toprule" in tex and r"104.0 $\pm$ 3.3" in tex and r"A \& B\_variant" in tex and r"\textit{Paper, Table 4" in tex
+    rows = list(csv.DictReader(io.StringIO((out / "close_pot_far_pot.csv").read_text())))
+    expected = [("prcli", "baseline"), ("prcli", "my_variant"), ("paper Table 4", "baseline")]
+    assert [(r["source"], r["row"]) for r in rows] == expected
+    assert float(rows[0]["task_reward_std"]) == pytest.approx(np.std([100, 104, 108]))
+    assert float(rows[0]["power_player_1_mean"]) == pytest.approx(2 * np.mean([200, 210, 250]))
+    assert float(rows[2]["pr_objective_player_1_mean"]) == 53.9 and rows[2]["seeds"] == "5"
+    assert "wrote" in result.output and not list(out.glob(".*"))  # no temporary files left
+
+
+def test_one_format_and_dir_name_fallback(tmp_path: Path) -> None:
+    make_run(tmp_path / "r", "sbpr", 0, task=3.0, power=(1.0, 1.0), lam=0.5, game="attack_defense", meta=False)
+    make_run(tmp_path / "r", "sbpr", 1, task=2.0, power=(0.0, 0.0), lam=0.5, game="attack_defense", meta=False)
+    (tmp_path / "r" / "unfinished__lam0.5__seed0").mkdir()  # no eval.json: not in the table
+    args = ["table", str(tmp_path / "r"), "--format", "tex", "--out", str(tmp_path / "t"), "--decimals", "2"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert [p.name for p in (tmp_path / "t").iterdir()] == ["attack_defense.tex"]
+    assert r"sbpr & 2 & 2.50 $\pm$ 0.50 & 0.50 $\pm$ 0.50" in (tmp_path / "t" / "attack_defense.tex").read_text()
+
+
+def _bad(tmp_path: Path, case: str) -> list[str]:
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    if case == "mixed":
+        make_run(runs, "prim", 0, task=1.0, power=(1.0, 1.0), lam=0.25)
+        make_run(runs, "prim", 1, task=1.0, power=(1.0, 1.0), lam=0.5)
+    elif case == "running_only":
+        (runs / "prim__lam0.25__seed0").mkdir()
+        (runs / "prim__lam0.25__seed0" / "metrics.jsonl").write_text("")
+    elif case == "corrupt":
+        make_run(runs, "prim", 0, task=1.0, power=(1.0, 1.0))
+        (runs / "prim__lam0.25__seed0" / "eval.json").write_text("{trunc")
+    elif case in ("no_reference", "format", "reference"):
+        make_run(runs, "prim", 0, task=1.0, power=(1.0, 1.0), game="attack_defense")
+    args = {
+        "no_reference": ["--reference", "paper"],
+        "format": ["--format", "xlsx"],
+        "reference": ["--reference", "arxiv"],
+    }.get(case, [])
+    return ["table", str(runs if case != "missing" else tmp_path / "nope"), "--out", str(tmp_path / "out"), *args]
+
+
+@pytest.mark.parametrize(
+    ("case", "message"),
+    [
+        ("mixed", "row 'prim' of close_pot_far_pot mixes λ [0.25, 0.5]"),
+        ("empty", "no finished runs (eval.json) under"),
+        ("running_only", "no finished runs (eval.json) under"),
+        ("missing", "does not exist"),
+        ("corrupt", "corrupt JSON"),
+        ("no_reference", "no paper reference for game 'attack_defense'"),
+        ("format", "unknown format 'xlsx'; expected one of ['csv', 'md', 'tex']"),
+        ("reference", "unknown reference 'arxiv'; expected one of ['none', 'paper']"),
+    ],
+)
+def test_bad_table_input_is_one_line_exit_2(tmp_path: Path, case: str, message: str) -> None:
+    result = runner.invoke(app, _bad(tmp_path, case))
+    assert result.exit_code == 2, result.output
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_default_results_dir_needs_a_sweep(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["table"])
+    assert result.exit_code == 2 and "no sweep results under results/runs/" in result.stderr
+    make_run(tmp_path / "results" / "runs" / "s", "prim", 0, task=1.0, power=(2.0, 2.0))
+    (tmp_path / "results" / "runs" / "s" / "sweep.json").write_text(json.dumps({"rows": [{"name": "prim"}]}))
+    result = runner.invoke(app, ["table", "--format", "md"])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "results" / "tables" / "close_pot_far_pot.md").is_file()
+
+
+def test_repeated_seed_in_a_row_is_an_error(tmp_path: Path) -> None:
+    make_run(tmp_path / "a", "prim", 0, task=1.0, power=(1.0, 1.0))
+    make_run(tmp_path / "b", "prim", 0, task=1.0, power=(1.0, 1.0))
+    with pytest.raises(PrcliError, match="several runs with seed 0"):
+        group_rows(find_runs(tmp_path))
+
+
+def test_latex_and_markdown_handle_per_row_lambda(tmp_path: Path) -> None:
+    make_run(tmp_path, "a", 0, task=1.0, power=(1.0, 1.0), lam=0.1)
+    make_run(tmp_path, "b", 0, task=1.0, power=(1.0, 1.0), lam=0.2)
+    (table,) = [build_table(g, rows) for g, rows in group_rows(find_runs(tmp_path)).items()]
+    assert "λ per row: a 0.1, b 0.2" in to_markdown(table) and "| a | 1 | 0.1 | 1.0 ± 0.0 |" in to_markdown(table)
+    assert r"\textit{$\lambda$} & \textit{Task reward}" in to_latex(table) and r"a & 1 & 0.1 & 1.0" in to_latex(table)
+
+
+def _paper_rows(tex: str, label: str) -> list[list[tuple[float, float]]]:
+    body = tex[tex.index(f"\\label{{{label}}}") :]
+    body = body[body.index(r"\midrule") : body.index(r"\bottomrule")]
+    rows = []
+    for line in body.split(r"\\"):
+        pairs = re.findall(r"([\d.]+) \$\\pm\$ ([\d.]+)", line)
+        if pairs:
+            rows.append([(float(m), float(s)) for m, s in pairs])
+    return rows
+
+
+@pytest.mark.skipif(not PAPER.is_file(), reason="the paper's source is not beside the repository")
+@pytest.mark.parametrize(("game", "label"), [("close_pot_far_pot", "tab:results"), ("explosion", "tab:results_explosion")])
+def test_reference_file_matches_the_paper(game: str, label: str) -> None:
+    ref = load_reference(game, REFERENCE_FILE)
+    typed = [[r.task_reward, *r.power, *r.pr_objective] for r in ref.rows.values()]
+    assert typed == _paper_rows(PAPER.read_text(), label)

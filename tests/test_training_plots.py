@@ -1,0 +1,116 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from prcli.cli import app
+from prcli.run_index import find_runs, group_rows
+from prcli.training_plots import row_curves, run_points
+
+runner = CliRunner()
+AGENTS = ("player_0", "player_1")
+
+
+def make_curve_run(
+    root: Path,
+    row: str,
+    seed: int,
+    values: list[float],
+    *,
+    game: str = "close_pot_far_pot",
+    lam: float = 0.25,
+    final: tuple[int, float] | None = None,
+) -> Path:
+    """A run with an evaluation every 1000 steps (agent 1's objective is agent 0's minus 1)."""
+    d = root / f"{row}__lam{lam:g}__seed{seed}"
+    d.mkdir(parents=True)
+    lines = []
+    for k, v in enumerate(values):
+        row_json = {"iteration": 2 * k + 1, **{f"train/steps/{a}": 500 * (2 * k + 1) for a in AGENTS}}
+        lines.append(json.dumps(row_json))  # an iteration without evaluation
+        ev = {"pr_objective": {"player_0": v, "player_1": v - 1}, "lambda": lam}
+        lines.append(json.dumps({"iteration": 2 * k + 2, **{f"train/steps/{a}": 1000 * (k + 1) for a in AGENTS}, "eval": ev}))
+    (d / "metrics.jsonl").write_text("\n".join(lines) + "\n")
+    (d / "sweep_row.json").write_text(json.dumps({"row": row, "display": row.upper(), "lambda": lam, "seed": seed, "game": game}))
+    if final is not None:
+        steps, v = final
+        training = {"env_steps": dict.fromkeys(AGENTS, steps), "elapsed_s": 1.0, "stopped": "time_budget"}
+        out = {"task_reward": v, "power": dict.fromkeys(AGENTS, 0.0), "lambda": lam, "training": training}
+        (d / "eval.json").write_text(json.dumps(out | {"pr_objective": {"player_0": v, "player_1": v - 1}}))
+    return d
+
+
+def test_run_points_reads_eval_rows_and_the_final_eval(tmp_path: Path) -> None:
+    d = make_curve_run(tmp_path, "prim_ablate_vf", 0, [1.0, 2.0], final=(2500, 5.0))
+    with open(d / "metrics.jsonl", "a") as f:
+        f.write('{"iteration": 5, "eval": {"pr_obj')  # cut by a killed worker
+    (record,) = find_runs(tmp_path, finished_only=False)
+    pts = run_points(record)
+    assert pts["player_0"] == [(1000, 1.0), (2000, 2.0), (2500, 5.0)]
+    assert pts["player_1"] == [(1000, 0.0), (2000, 1.0), (2500, 4.0)]
+
+
+def test_row_curves_mean_and_std_over_seeds(tmp_path: Path) -> None:
+    make_curve_run(tmp_path, "prim", 0, [1.0, 2.0, 3.0])
+    make_curve_run(tmp_path, "prim", 1, [3.0, 4.0, 9.0])
+    make_curve_run(tmp_path, "prim", 2, [2.0, 6.0])  # stopped early: its last step has 2 seeds
+    (group,) = group_rows(find_runs(tmp_path, finished_only=False))["close_pot_far_pot"]
+    c = row_curves(group)["player_0"]
+    assert c.steps.tolist() == [1000, 2000, 3000] and c.seeds == 3
+    assert c.mean.tolist() == pytest.approx([2.0, 4.0, 6.0])
+    assert c.std.tolist() == pytest.approx([np.std([1, 3, 2]), np.std([2, 4, 6]), np.std([3, 9])])
+
+
+def test_plot_curves_cli_writes_a_png(tmp_path: Path) -> None:
+    runs = tmp_path / "runs"
+    rng = np.random.default_rng(0)
+    for row, level in [("baseline", 50.0), ("sbpr", 65.0), ("prim", 73.0)]:
+        for seed in range(3):
+            make_curve_run(runs, row, seed, list(level * (1 - np.exp(-np.arange(1, 9) / 3)) + rng.normal(0, 3, 8)))
+    out = tmp_path / "fig" / "curves.png"
+    result = runner.invoke(app, ["plot", "curves", str(runs), "--rows", "baseline,prim", "--rows", "sbpr", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    assert not list(out.parent.glob(".*"))  # no temporary files left
+
+
+def test_plot_curves_default_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    make_curve_run(tmp_path / "runs", "prim", 0, [1.0, 2.0])
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["plot", "curves", "runs", "--rows", "prim"])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "results" / "figures" / "close_pot_far_pot_curves_prim.png").is_file()
+
+
+@pytest.mark.parametrize(
+    ("case", "message"),
+    [
+        ("unknown_row", "unknown row 'sbpr'; expected one of ['prim']"),
+        ("two_games", "holds runs of several games ['close_pot_far_pot', 'explosion']"),
+        ("mixed_lambda", "row 'prim' of close_pot_far_pot mixes λ [0.25, 0.5]"),
+        ("no_evals", "no evaluations in the runs of close_pot_far_pot"),
+        ("empty", "no runs (metrics.jsonl or eval.json) under"),
+        ("missing", "does not exist"),
+    ],
+)
+def test_bad_plot_input_is_one_line_exit_2(tmp_path: Path, case: str, message: str) -> None:
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    if case in ("unknown_row", "two_games", "mixed_lambda"):
+        make_curve_run(runs, "prim", 0, [1.0])
+    if case == "two_games":
+        make_curve_run(runs, "sbpr", 0, [1.0], game="explosion")
+    if case == "mixed_lambda":
+        make_curve_run(runs, "prim", 1, [1.0], lam=0.5)
+    if case == "no_evals":
+        make_curve_run(runs, "prim", 0, [])
+    args = ["plot", "curves", str(runs if case != "missing" else tmp_path / "nope"), "--out", str(tmp_path / "o.png")]
+    result = runner.invoke(app, args + (["--rows", "sbpr"] if case == "unknown_row" else []))
+    assert result.exit_code == 2, result.output
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o.png").exists()
