@@ -77,6 +77,10 @@ class TrainConfig(Strict):
     )
     eval_every: int = Field(5, ge=1, description="Ground-truth evaluation every K iterations.")
     eval_episodes: int = Field(1, ge=1, description="Episodes per evaluation (exact on enumerable games).")
+    shaping: float = Field(0.0, ge=0, description="Kitchens: initial weight of the training-only shaping reward (0 = off).")
+    shaping_anneal_steps: int = Field(
+        1_000_000, ge=1, description="Env steps per agent over which the shaping weight falls linearly to 0."
+    )
     time_budget_s: float | None = Field(
         None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
     )

@@ -14,6 +14,7 @@ from prcli.values import CriticValue, RolloutValue, ValueFn
 from prcli.wrappers.ego_vec_env import ActionHook, RewardHook, step_states
 from prcli.wrappers.prim import PrimPowerReward
 from prcli.wrappers.sbpr import SBPRAdversaryInjection
+from prcli.wrappers.shaping import ShapingReward, SumOfRewardHooks
 
 if TYPE_CHECKING:
     from prcli.trainer import AlternatingTrainer
@@ -102,9 +103,15 @@ def build_hooks(
         for j in coplayers:  # fail at construction, naming the bad action
             game.action_index(j, cfg.ablation.fixed_adversary_action)
     greedy = cfg.adversary_sampling == "greedy"
+    action_hook: ActionHook | None = None
+    reward_hooks: list[RewardHook] = []
     if cfg.method == "sbpr":
-        return SBPRAdversaryInjection(adversaries, cfg.lam, rng, greedy=greedy), None
+        action_hook = SBPRAdversaryInjection(adversaries, cfg.lam, rng, greedy=greedy)
     if cfg.method == "prim":
         adv = None if cfg.ablation.no_adversary else adversaries
-        return None, PrimPowerReward(cfg.lam, value, adv, coplayers, cfg.ppo.gamma, rng, cfg.aggregate, greedy=greedy)
-    return None, None
+        reward_hooks.append(PrimPowerReward(cfg.lam, value, adv, coplayers, cfg.ppo.gamma, rng, cfg.aggregate, greedy=greedy))
+    if cfg.shaping > 0:
+        reward_hooks.append(ShapingReward(game, cfg.shaping, cfg.shaping_anneal_steps))
+    if len(reward_hooks) > 1:
+        return action_hook, SumOfRewardHooks(reward_hooks)
+    return action_hook, reward_hooks[0] if reward_hooks else None

@@ -479,3 +479,35 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     assert (run / "render" / "episode.gif").is_file()
     assert json.loads((run / "render" / "power.json").read_text())["power_total"] == final["power"]
+
+
+def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
+    from prcli.errors import PrcliError
+    from prcli.wrappers import EgoVecEnv
+    from prcli.wrappers.shaping import ShapingReward
+
+    game = load_game("close_pot_far_pot")
+    chefs = one_shared(game)
+    s, shaped, task = game.initial_state(), 0.0, 0.0
+    for _ in range(game.horizon):
+        joint = tuple(c.action(s) for c in chefs)
+        step = game.step(s, joint)
+        shaped, task, s = shaped + step.shaped, task + step.reward, step.next_state
+    assert task == 180.0 and shaped > 0  # 9 soups: placements, dish and soup pickups were rewarded
+    # a tomato into the onion pot: a mixing placement earns no shaping reward
+    game_x = load_game("explosion")
+    onion_pot = next(p for p in game_x.reachable_cells(0, "P") if p in game_x.reachable_cells(1, "P"))
+    chef1 = Chef((onion_pot[0], onion_pot[1] + 1), (0, -1), "tomato")
+    state = KitchenState(0, (Chef(game_x.start_positions[0], (0, -1), None), chef1), ((onion_pot, Soup(("onion",), -1)),))
+    mixed = game_x.step(state, (4, 5))
+    assert mixed.explosions == 1 and mixed.shaped == 0.0
+    hook = ShapingReward(game, 2.0, anneal_steps=100)
+    env = EgoVecEnv(game, 0, 4, {1: chefs[1]}, reward_hook=hook)
+    env.reset()
+    assert hook.current_weight() == 2.0
+    for _ in range(25):
+        env.step_async(np.full(4, 4))
+        env.step_wait()
+    assert hook.current_weight() == 0.0
+    with pytest.raises(PrcliError, match="has no shaping reward"):
+        ShapingReward(load_game("attack_defense"), 1.0, 10)

@@ -107,6 +107,9 @@ class KitchenStep(NamedTuple):
     reward: float
     delivered: tuple[Soup, ...]
     explosions: int
+    #: the simulator's shaping reward (pot placement 3, dish pickup 3, soup pickup 5), without
+    #: rewarding placements that mix ingredients; training-only, never part of the task reward
+    shaped: float = 0.0
 
 
 class _SimState(OvercookedState):
@@ -371,7 +374,7 @@ class OvercookedGame(Game):
         actions = tuple(SIM_ACTIONS[a] for a in joint_action)
         sim = self.to_sim(state)
         events: dict[str, list[bool]] = {e: [False, False] for e in EVENT_TYPES}
-        sparse_total, explosions = 0.0, 0
+        sparse_total, shaped_total, mixes = 0.0, 0.0, 0
         for i, action in enumerate(actions):
             if action != Action.INTERACT:
                 continue
@@ -380,15 +383,22 @@ class OvercookedGame(Game):
             pot = Action.move_in_direction(chef.position, chef.orientation)
             before = sim.objects[pot].ingredients if pot in sim.objects and hasattr(sim.objects[pot], "ingredients") else ()
             solo = tuple(Action.INTERACT if k == i else Action.STAY for k in range(len(actions)))
-            sparse, _shaped = self.mdp.resolve_interacts(sim, solo, events)
+            sparse, shaped = self.mdp.resolve_interacts(sim, solo, events)
             sparse_total += float(sum(sparse))
-            if self.explosion_penalty and held in INGREDIENTS and events[f"potting_{held}"][i]:
-                explosions += any(x != held for x in before)
+            shaped_total += float(sum(shaped))
+            if held in INGREDIENTS and events[f"potting_{held}"][i] and any(x != held for x in before):
+                mixes += 1
+                shaped_total -= float(self.mdp.reward_shaping_params["PLACEMENT_IN_POT_REW"])
+        explosions = mixes if self.explosion_penalty else 0
         self.mdp.resolve_movement(sim, actions)
         self.mdp.step_environment_effects(sim)
         delivered = tuple(cast(Soup, c.held) for c, done in zip(state.chefs, events["soup_delivery"], strict=True) if done)
         reward = sparse_total + self.explosion_penalty * explosions
-        return KitchenStep(self.from_sim(sim), reward, delivered, explosions)
+        return KitchenStep(self.from_sim(sim), reward, delivered, explosions, shaped_total)
+
+    def shaped_reward(self, state: Hashable, joint_action: JointAction) -> float:
+        """The training-only shaping reward of one joint step (see :class:`KitchenStep`)."""
+        return self.step(cast(KitchenState, state), joint_action).shaped
 
     def _encode_both(self, state: KitchenState) -> tuple[np.ndarray, ...]:
         """Both agents' views of the simulator's lossless encoding, ``[layer, y, x]``.
