@@ -367,11 +367,12 @@ def validate_cmd(
 def demo_cmd(
     out: Annotated[Path, typer.Option(help="Directory for the demo's outputs.")] = Path("results/demo"),
 ) -> None:
-    """The small default job (about a minute): exact solve + figures, then train, eval and tabulate.
+    """The small default job (a few minutes): exact solve + figures, then train, eval and tabulate.
 
     Trains the task-only baseline, SBPR and PRIM at λ = 0.3 on the Larger Attack-Defense game
     (configs/larger_attack_defense.yaml), evaluates each with ground-truth power and writes a table
-    of learned vs exact values. Finished runs in OUT are reused, interrupted ones resumed.
+    of learned vs exact values; then one short PRIM iteration on the Close-Pot-Far-Pot kitchen, its
+    ground truth and a rendered episode. Finished runs in OUT are reused, interrupted ones resumed.
     """
     from prcli.config import find_config, load_config
     from prcli.games import load_game
@@ -409,6 +410,22 @@ def demo_cmd(
     atomic_write_text(out / "table.md", table)
     console.print(table)
     console.print(f"wrote {out / 'table.md'}")
+    # The kitchen end to end: a (very) short PRIM run, its ground truth and a rendered episode.
+    from prcli.render import render_episode
+    from prcli.runs import load_run_actors
+
+    cfg = load_config(
+        find_config("close_pot_far_pot"),
+        {"method": "prim", "lambda": 0.25, "total_steps": 3360, "adversary_phase_steps": 512},
+    )
+    run_dir = out / "runs" / run_name(cfg)
+    final, how = run_or_reuse(cfg, run_dir, progress=True)
+    console.print(
+        f"close_pot_far_pot prim: {how} → task {final['task_reward']:g}, power {final['power']} (untrained: a smoke run)"
+    )
+    _, game, actors = load_run_actors(run_dir)
+    summary = render_episode(game, actors, run_dir / "render")
+    console.print(f"rendered {summary['steps']} frames to {run_dir / 'render'}/episode.gif")
 
 
 @app.command("stress-table")
