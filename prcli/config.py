@@ -172,15 +172,9 @@ def load_config(path: Path | None = None, overrides: dict[str, Any] | None = Non
     """Load a YAML config (or the defaults), apply nested ``overrides`` and validate everything at once."""
     data: dict[str, Any] = {}
     if path is not None:
-        if not Path(path).is_file():
-            raise PrcliError(f"config file {str(path)!r} does not exist")
-        try:
-            loaded = yaml.safe_load(Path(path).read_text()) or {}
-        except yaml.YAMLError as e:
-            raise PrcliError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from e
-        if not isinstance(loaded, dict):
-            raise PrcliError(f"{path}: expected a mapping of config keys, got {type(loaded).__name__}")
-        data = loaded
+        from prcli.io import read_yaml_mapping
+
+        data = read_yaml_mapping(Path(path), "config file")
     data = _merge(data, overrides or {})
     try:
         return TrainConfig.model_validate(data)

@@ -38,13 +38,13 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, NamedTuple
 
 import numpy as np
-import yaml
 from pydantic import Field, ValidationError
 
 from prcli.actors import Actor, ModelActor, observe, sample_actions
 from prcli.config import Strict, find_config, format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.games.base import Game
+from prcli.io import read_yaml_mapping
 from prcli.power import BATCH_AGGREGATES, Aggregate
 
 # ---------------------------------------------------------------- fault models (configs/faults.yaml)
@@ -95,12 +95,7 @@ class FaultsFile(Strict):
 def load_fault_models(path: Path | str = "faults") -> dict[str, FaultModel]:
     """The named fault models of a YAML file (``faults:`` mapping), validated all at once."""
     path = find_config(str(path)) if not Path(path).is_file() else Path(path)
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise PrcliError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from None
-    if not isinstance(data, dict):
-        raise PrcliError(f"{path}: expected a mapping with the key 'faults', got {type(data).__name__}")
+    data = read_yaml_mapping(path, "fault config")
     try:
         return FaultsFile.model_validate(data).faults
     except ValidationError as e:

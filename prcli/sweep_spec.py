@@ -26,11 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from prcli.config import METHODS, TrainConfig, find_config, load_config
 from prcli.errors import PrcliError
+from prcli.io import read_yaml_mapping
 
 REPO = Path(__file__).resolve().parents[1]
 ROW_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -152,18 +152,6 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     for k, v in over.items():
         out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
     return out
-
-
-def _read_yaml(path: Path, what: str) -> dict[str, Any]:
-    if not path.is_file():
-        raise PrcliError(f"{what} {str(path)!r} does not exist")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise PrcliError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from e
-    if not isinstance(data, dict):
-        raise PrcliError(f"{path}: expected a mapping of keys, got {type(data).__name__}")
-    return data
 
 
 def _resolve_base(base: str, source: Path) -> Path:
@@ -291,7 +279,7 @@ def load_sweep(path: Path, *, runs_dir: Path | None = None, check_games: bool = 
             shipped configs whose games need optional packages).
     """
     path = Path(path)
-    raw = _read_yaml(path, "sweep config")
+    raw = read_yaml_mapping(path, "sweep config")
     problems: list[str] = []
     spec: SweepSpec | None = None
     try:
@@ -306,7 +294,7 @@ def load_sweep(path: Path, *, runs_dir: Path | None = None, check_games: bool = 
     if spec.base is not None:
         base_path = _resolve_base(spec.base, path)
         load_config(base_path)  # the base file's own problems, reported with its path
-        base_data = _read_yaml(base_path, "base config")
+        base_data = read_yaml_mapping(base_path, "base config")
     try:
         TrainConfig.model_validate(_merge(base_data, spec.overrides))
         shared_ok = True

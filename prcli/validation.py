@@ -12,14 +12,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from prcli.config import METHODS, format_validation_error, load_config
 from prcli.errors import PrcliError
 from prcli.evaluation import evaluate
 from prcli.games import load_game
-from prcli.io import atomic_write_json, atomic_write_text
+from prcli.io import atomic_write_json, atomic_write_text, read_yaml_mapping
 from prcli.runs import load_run_actors, run_name
 from prcli.solve import TOL, solve
 from prcli.trainer import run_or_reuse
@@ -47,12 +46,8 @@ class ValidationSpec(BaseModel):
 
 def load_spec(path: Path) -> ValidationSpec:
     """Load and validate a validation spec, reporting every bad key at once."""
-    if not path.is_file():
-        raise PrcliError(f"validation spec {str(path)!r} does not exist")
     try:
-        return ValidationSpec.model_validate(yaml.safe_load(path.read_text()) or {})
-    except yaml.YAMLError as e:
-        raise PrcliError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from e
+        return ValidationSpec.model_validate(read_yaml_mapping(path, "validation spec"))
     except ValidationError as e:
         raise PrcliError(f"{path}: {format_validation_error(e)}") from None
 

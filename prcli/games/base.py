@@ -128,3 +128,30 @@ class Game(ABC):
             return outcomes[0].next_state, outcomes[0].rewards
         k = rng.choice(len(outcomes), p=np.array([o.prob for o in outcomes]))
         return outcomes[k].next_state, outcomes[k].rewards
+
+
+class OneShotGame(Game):
+    """A game of one simultaneous joint step from ``START`` to ``END`` (matrix and coin games).
+
+    Observations are a constant ``(1,)`` zero vector: there is nothing to observe before the move.
+    """
+
+    START, END = 0, 1
+    horizon = 1
+    enumerable = True
+    deterministic_transitions = True
+
+    def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
+        return [(1.0, self.START)]
+
+    def is_terminal(self, state: Hashable) -> bool:
+        return state == self.END
+
+    def observation(self, state: Hashable, agent: int) -> np.ndarray:
+        return np.zeros(1, dtype=np.float32)
+
+    def observation_shape(self, agent: int) -> tuple[int, ...]:
+        return (1,)
+
+    def state_label(self, state: Hashable) -> str:
+        return "start" if state == self.START else "end"

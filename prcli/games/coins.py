@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 
 from prcli.errors import GameFileError
-from prcli.games.base import Game, JointAction, Outcome
-from prcli.games.matrix import END, START
+from prcli.games.base import JointAction, OneShotGame, Outcome
+from prcli.games.matrix import END
 
 
 def allocations(coins: int, bins: int) -> list[tuple[int, ...]]:
@@ -31,12 +31,9 @@ def allocations(coins: int, bins: int) -> list[tuple[int, ...]]:
     return [c for c in itertools.product(range(coins + 1), repeat=bins) if sum(c) == coins]
 
 
-class CoinDivisionGame(Game):
+class CoinDivisionGame(OneShotGame):
     """The divider allocates coins over bins; accepters can veto the bins they belong to."""
 
-    horizon = 1
-    enumerable = True
-    deterministic_transitions = True
 
     def __init__(
         self,
@@ -119,21 +116,9 @@ class CoinDivisionGame(Game):
         self._reward_cache[joint_action] = reward
         return reward
 
-    def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
-        return [(1.0, START)]
-
     def transition(self, state: Hashable, joint_action: JointAction) -> Sequence[Outcome]:
         r = self.team_reward(joint_action)
         return [Outcome(1.0, END, (r,) * self.num_agents)]
-
-    def is_terminal(self, state: Hashable) -> bool:
-        return state == END
-
-    def observation(self, state: Hashable, agent: int) -> np.ndarray:
-        return np.zeros(1, dtype=np.float32)
-
-    def observation_shape(self, agent: int) -> tuple[int, ...]:
-        return (1,)
 
     def default_policy_probs(self, agent: int, state: Hashable) -> np.ndarray:
         if agent == self.divider:

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from prcli.errors import GameFileError
-from prcli.games.base import Game, JointAction, Outcome
+from prcli.games.base import JointAction, OneShotGame, Outcome
 
-START, END = 0, 1
+START, END = OneShotGame.START, OneShotGame.END
 
 
 def parse_policy(spec: object, actions: Sequence[str], where: str, problems: list[str]) -> np.ndarray | None:
@@ -49,7 +49,7 @@ def parse_policy(spec: object, actions: Sequence[str], where: str, problems: lis
     return None
 
 
-class MatrixGame(Game):
+class MatrixGame(OneShotGame):
     """A general-sum two-player normal-form game played once.
 
     Args:
@@ -57,9 +57,6 @@ class MatrixGame(Game):
         on_policy: per player, the co-player behaviour assumed by ``prcli solve`` (defaults to uniform).
     """
 
-    horizon = 1
-    enumerable = True
-    deterministic_transitions = True
 
     def __init__(
         self,
@@ -137,24 +134,9 @@ class MatrixGame(Game):
     def action_names(self, agent: int) -> tuple[str, ...]:
         return self._actions[agent]
 
-    def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
-        return [(1.0, START)]
-
-    def state_label(self, state: Hashable) -> str:
-        return "start" if state == START else "end"
-
     def transition(self, state: Hashable, joint_action: JointAction) -> Sequence[Outcome]:
         a0, a1 = joint_action
         return [Outcome(1.0, END, (float(self.payoffs[a0, a1, 0]), float(self.payoffs[a0, a1, 1])))]
-
-    def is_terminal(self, state: Hashable) -> bool:
-        return state == END
-
-    def observation(self, state: Hashable, agent: int) -> np.ndarray:
-        return np.zeros(1, dtype=np.float32)
-
-    def observation_shape(self, agent: int) -> tuple[int, ...]:
-        return (1,)
 
     def default_policy_probs(self, agent: int, state: Hashable) -> np.ndarray:
         probs = self._on_policy[agent]
