@@ -57,3 +57,63 @@ def stress_markdown(results: list[tuple[str, dict[str, Any]]], command: str) -> 
             row.append(", ".join(powers) or "—")
             lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"
+
+
+def stress_curves(results: list[tuple[str, dict[str, Any]]]) -> dict[str, dict[str, dict[str, list[tuple[float, float, float]]]]]:
+    """``{x-axis: {policy: {ego: [(x, mean, std), ...]}}}`` for random (x = q) and adversarial (x = k) faults.
+
+    The policy is the file label's part before the next ``__`` (``<game>__<policy>__<anything>.json``).
+    """
+    out: dict[str, dict[str, dict[str, list[tuple[float, float, float]]]]] = {"q": {}, "k": {}}
+    for label, res in results:
+        policy = label.split("__", 1)[0]
+        for fault in res["faults"]:
+            kind = fault["params"]["type"]
+            axis, x = ("q", fault["params"].get("prob")) if kind == "random" else ("k", fault["params"].get("k"))
+            if kind not in ("random", "adversarial") or x is None:
+                continue
+            for ego, e in fault["egos"].items():
+                stats = e["worst_over_times"] if axis == "k" and e.get("worst_over_times") else e["faulted"]
+                out[axis].setdefault(policy, {}).setdefault(ego, []).append((float(x), stats["mean"], stats["std"]))
+    return out
+
+
+def plot_stress(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
+    """Ego return vs random-fault probability q, and worst-case return vs adversarial deviation length k."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from prcli.io import atomic_write
+
+    curves = stress_curves(results)
+    egos = sorted({ego for axis in curves.values() for pol in axis.values() for ego in pol})
+    fig, axes = plt.subplots(2, len(egos), figsize=(5.5 * len(egos), 7.5), squeeze=False)
+    titles = {"q": "random fault: return vs q (mean ± std)", "k": "adversarial-k: worst-case return vs k"}
+    for row, axis in enumerate(("q", "k")):
+        for col, ego in enumerate(egos):
+            ax = axes[row][col]
+            for policy, by_ego in sorted(curves[axis].items()):
+                pts = sorted(by_ego.get(ego, []))
+                if not pts:
+                    continue
+                xs, ms, ss = zip(*pts, strict=True)
+                ax.plot(xs, ms, "o-", label=policy)
+                ax.fill_between(
+                    xs, [m - s for m, s in zip(ms, ss, strict=True)], [m + s for m, s in zip(ms, ss, strict=True)], alpha=0.2
+                )
+            ax.set_xlabel("replacement probability q per step" if axis == "q" else "deviation length k (steps)")
+            ax.set_ylabel(f"return of {ego}")
+            ax.set_title(f"{titles[axis]} — ego {ego}", fontsize=9)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+    fig.suptitle(f"{results[0][1]['game']}: robustness to a faulty co-player", fontsize=11)
+    fig.tight_layout()
+
+    def save(tmp: Path) -> None:
+        fig.savefig(tmp, dpi=120, format="png")
+
+    atomic_write(path, save)
+    plt.close(fig)
+    return path

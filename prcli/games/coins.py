@@ -34,7 +34,6 @@ def allocations(coins: int, bins: int) -> list[tuple[int, ...]]:
 class CoinDivisionGame(OneShotGame):
     """The divider allocates coins over bins; accepters can veto the bins they belong to."""
 
-
     def __init__(
         self,
         name: str,

@@ -57,7 +57,6 @@ class MatrixGame(OneShotGame):
         on_policy: per player, the co-player behaviour assumed by ``prcli solve`` (defaults to uniform).
     """
 
-
     def __init__(
         self,
         name: str,
