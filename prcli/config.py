@@ -32,6 +32,9 @@ class PPOConfig(Strict):
     max_grad_norm: float = Field(0.5, gt=0, description="Gradient clipping norm.")
     ent_coef: float = Field(0.01, ge=0, description="Entropy bonus at the start of training.")
     ent_coef_final: float | None = Field(None, ge=0, description="Entropy bonus at the end (linear schedule); None = constant.")
+    learning_rate_final: float | None = Field(
+        None, gt=0, description="Learning rate at the end of the run (linear schedule over all phases); None = constant."
+    )
     vf_coef: float = Field(0.5, ge=0, description="Value loss weight.")
 
 

@@ -54,16 +54,25 @@ class ActorRef:
 
 
 class EntropySchedule(BaseCallback):
-    """Linear entropy-coefficient schedule over the run (the paper lengthened it for SBPR)."""
+    """Linear entropy-coefficient (and, optionally, learning-rate) schedules over the whole run.
 
-    def __init__(self, start: float, final: float | None, total_steps: int) -> None:
+    SB3's own schedules restart with every ``learn`` call, i.e. every phase of the alternation, so the
+    trainer drives both from the model's total step count instead (the paper lengthened the entropy
+    schedule for SBPR).
+    """
+
+    def __init__(self, start: float, final: float | None, total_steps: int, lr: tuple[float, float | None] = (0.0, None)) -> None:
         super().__init__()
         self.start, self.final, self.total = start, final, total_steps
+        self.lr_start, self.lr_final = lr
 
     def _on_rollout_start(self) -> None:
+        frac = min(1.0, self.model.num_timesteps / max(1, self.total))
         if self.final is not None:
-            frac = min(1.0, self.model.num_timesteps / max(1, self.total))
             self.model.ent_coef = self.start + (self.final - self.start) * frac  # type: ignore[attr-defined]
+        if self.lr_final is not None:
+            lr = self.lr_start + (self.lr_final - self.lr_start) * frac
+            self.model.lr_schedule = lambda _progress: lr  # read by SB3's _update_learning_rate in train()
 
     def _on_step(self) -> bool:
         return True
@@ -104,6 +113,7 @@ def ppo_kwargs(cfg: PPOConfig) -> dict[str, Any]:
     """SB3 PPO keyword arguments from a :class:`PPOConfig`."""
     out = cfg.model_dump()
     out.pop("ent_coef_final")
+    out.pop("learning_rate_final")
     return out
 
 
@@ -271,7 +281,13 @@ class AlternatingTrainer:
         """Run the remaining iterations, checkpointing after each; return the final evaluation."""
         cfg = self.cfg
         schedules = {
-            i: EntropySchedule(cfg.ppo.ent_coef, cfg.ppo.ent_coef_final, cfg.iterations * cfg.phase_steps) for i in self.learners
+            i: EntropySchedule(
+                cfg.ppo.ent_coef,
+                cfg.ppo.ent_coef_final,
+                cfg.iterations * cfg.phase_steps,
+                lr=(cfg.ppo.learning_rate, cfg.ppo.learning_rate_final),
+            )
+            for i in self.learners
         }
         bar = tqdm(
             total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} λ={cfg.lam:g}", unit="it", disable=not self.progress

@@ -117,13 +117,17 @@ def test_task_value_option_learns_task_values(tmp_path: Path) -> None:
     assert (run / "models" / "task_value_player_0.pt").is_file()
 
 
-def test_entropy_schedule_is_linear_over_the_run(tmp_path: Path) -> None:
-    cfg = _cfg(method="baseline", ppo={"n_steps": 16, "ent_coef": 0.1, "ent_coef_final": 0.0})
+def test_entropy_and_learning_rate_schedules_are_linear_over_the_run(tmp_path: Path) -> None:
+    ppo = {"n_steps": 16, "ent_coef": 0.1, "ent_coef_final": 0.0, "learning_rate": 1e-3, "learning_rate_final": 1e-4}
+    cfg = _cfg(method="baseline", ppo=ppo)
     trainer = AlternatingTrainer(cfg, tmp_path / "r", progress=False)
     trainer.train()
     total = cfg.iterations * cfg.phase_steps
-    last_rollout_start = total - 16 * cfg.n_envs
-    assert trainer.agents[0].ent_coef == pytest.approx(0.1 * (1 - last_rollout_start / total))
+    frac = (total - 16 * cfg.n_envs) / total  # at the last rollout start
+    model = trainer.agents[0]
+    assert model.ent_coef == pytest.approx(0.1 * (1 - frac))
+    lr = 1e-3 + (1e-4 - 1e-3) * frac
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(lr)
 
 
 def test_time_budget_stops_early_and_evaluates(tmp_path: Path) -> None:
