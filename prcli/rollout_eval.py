@@ -12,7 +12,7 @@ With determinised policies and deterministic transitions every state has ONE fut
   valued (the on-policy trajectory, or another branch) — reusing what the rollout computed,
 * then read every value off the graph by memoised backward induction.
 
-Stochastic policies or transitions fall back to independent sampled rollouts (a Monte Carlo
+Stochastic policies or transitions fall back to independent sampled rollouts, all in lock-step (a Monte Carlo
 estimate whose ``min`` is biased low for few episodes; the paper determinises for this reason).
 """
 
@@ -168,7 +168,8 @@ def episode_power(
         values.expand([s2 for *_, s2, _ in branches])
         bv = [(t, j, r + values.value(s2)) for t, j, _, s2, r in branches]
     else:
-        bv = [(t, j, r + sampled_return(game, actors, s2, rng, deterministic)) for t, j, _, s2, r in branches]
+        returns = sampled_returns(game, actors, [s2 for *_, s2, _ in branches], rng, deterministic)
+        bv = [(t, j, r + g) for (t, j, _, _, r), g in zip(branches, returns, strict=True)]
     return states, rewards, on_values, power_per_step(game, on_values, bv, aggregate)
 
 
@@ -193,16 +194,23 @@ def rollout_power(
     return np.mean(tasks, axis=0), np.mean(powers, axis=0), first_states
 
 
-def sampled_return(
-    game: Game, actors: Mapping[int, Actor], state: Hashable, rng: np.random.Generator, deterministic: bool
+def sampled_returns(
+    game: Game, actors: Mapping[int, Actor], states: Sequence[Hashable], rng: np.random.Generator, deterministic: bool
 ) -> np.ndarray:
-    """One sampled undiscounted return-to-go from ``state`` for every agent."""
-    total = np.zeros(game.num_agents)
-    steps = 0
-    while not game.is_terminal(state) and steps < game.horizon:
-        joint = joint_actions_for(game, [state], actors, rng, deterministic)
-        nxt, rew = step_states(game, [state], joint, rng)
-        total += rew[0]
-        state = nxt[0]
-        steps += 1
+    """One sampled undiscounted return-to-go per start state, ``(n, N)``, all rolled out in lock-step.
+
+    Each step is one batched forward per agent over the rollouts still running.
+    """
+    current = list(states)
+    total = np.zeros((len(states), game.num_agents))
+    live = [k for k, s in enumerate(current) if not game.is_terminal(s)]
+    for _ in range(game.horizon):
+        if not live:
+            break
+        sub = [current[k] for k in live]
+        nxt, rew = step_states(game, sub, joint_actions_for(game, sub, actors, rng, deterministic), rng)
+        total[live] += rew
+        for k, s2 in zip(live, nxt, strict=True):
+            current[k] = s2
+        live = [k for k in live if not game.is_terminal(current[k])]
     return total
