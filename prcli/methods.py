@@ -78,7 +78,7 @@ class _LazyCritic:
 
 
 def build_adversary_actor(trainer: AlternatingTrainer, ego: int, coplayer: int, value: ValueFn) -> Actor:
-    """The adversary for (ego, co-player) before any learning: fixed action, exhaustive, or a placeholder."""
+    """The adversary for (ego, co-player): a fixed action, or exhaustive search (until a learned model replaces it)."""
     from prcli.trainer import ActorRef
 
     cfg, game = trainer.cfg, trainer.game

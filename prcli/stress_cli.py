@@ -92,9 +92,8 @@ def _load_runs(
     run_dirs: list[Path], env: str | None, policy: list[str], *, adversaries: bool, scripted: str | None = None
 ) -> tuple[Game, list[RunPolicies]]:
     """The game and every run's policies (``--policy`` overrides applied); all runs must share one game."""
-    from prcli.actors import Actor, GameDefaultActor
     from prcli.games import load_game
-    from prcli.runs import load_run_actors, load_run_config, parse_policy_overrides, scripted_actors
+    from prcli.runs import load_run_actors, load_run_config, parse_policy_overrides, resolve_actors
     from prcli.stress import load_adversaries
 
     if run_dirs and env is not None:
@@ -102,11 +101,7 @@ def _load_runs(
     if not run_dirs:
         if env is None:
             raise PrcliError("give run directories, or --env GAME with --policy AGENT=ACTION for fixed policies")
-        game = load_game(env)
-        actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
-        if scripted is not None:
-            actors.update(scripted_actors(game, scripted))
-        actors.update(parse_policy_overrides(game, policy))
+        _, game, actors = resolve_actors(None, env, policy, scripted)
         label = " ".join([f"--env {env}", *([f"--scripted {scripted}"] if scripted else []), *(f"--policy {p}" for p in policy)])
         return game, [RunPolicies(label, actors)]
     names = {d: load_game(load_run_config(d).env).name for d in run_dirs}  # before loading any model
