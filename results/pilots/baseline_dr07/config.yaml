@@ -1,0 +1,51 @@
+env: close_pot_far_pot
+method: baseline
+lambda: 0.25
+seed: 0
+total_steps: 400000
+agent_phase_steps: 13440
+adversary_phase_steps: 2048
+n_envs: 8
+learners: null
+dr_prob: 0.7
+aggregate: mean
+adversary_sampling: greedy
+power_value: critic
+eval_every: 2
+eval_episodes: 1
+time_budget_s: null
+threads: 1
+ppo:
+  learning_rate: 0.0005
+  n_steps: 420
+  batch_size: 840
+  n_epochs: 4
+  gamma: 0.99
+  gae_lambda: 0.98
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  ent_coef: 0.03
+  ent_coef_final: 0.0
+  vf_coef: 0.5
+adversary_ppo:
+  learning_rate: 0.0003
+  n_steps: 16
+  batch_size: 64
+  n_epochs: 4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  ent_coef: 0.01
+  ent_coef_final: null
+  vf_coef: 0.5
+network:
+  arch: cnn
+  hidden:
+  - 64
+  - 64
+ablation:
+  no_adversary: false
+  no_adversary_norm: false
+  no_value_function: false
+  fixed_adversary_action: null
