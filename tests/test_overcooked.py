@@ -481,6 +481,23 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     assert json.loads((run / "render" / "power.json").read_text())["power_total"] == final["power"]
 
 
+@pytest.mark.parametrize(("onions", "shaped_total"), [(3, 9.0 + 3.0 + 5.0), (1, 3.0)])
+def test_shaping_pays_pickups_only_for_soups_worth_something(onions: int, shaped_total: float) -> None:
+    # Chef 0 alone: `onions` onions into the shared pot, cook, dish, pick the soup up, serve it.
+    # A 3-onion soup earns placement 3 x 3 + dish 3 + soup 5 and R = 20; a 1-onion soup (value 0)
+    # earns its placement only: the simulator's own shaping would also pay dish + soup (11 per
+    # worthless soup), which trained chefs farmed instead of cooking real soups.
+    game = load_game("close_pot_far_pot")
+    n, e, s_, w, stay, interact = range(6)
+    actions = [n, interact, s_, interact] * onions + [interact, w, interact, s_, stay, stay, stay, interact, e, s_, interact]
+    state, shaped, task = game.initial_state(), 0.0, 0.0
+    for a in actions:
+        step = game.step(state, (a, stay))
+        state, shaped, task = step.next_state, shaped + step.shaped, task + step.reward
+    assert shaped == shaped_total
+    assert task == (20.0 if onions == 3 else 0.0)
+
+
 def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
     from prcli.errors import PrcliError
     from prcli.wrappers import EgoVecEnv

@@ -107,8 +107,9 @@ class KitchenStep(NamedTuple):
     reward: float
     delivered: tuple[Soup, ...]
     explosions: int
-    #: the simulator's shaping reward (pot placement 3, dish pickup 3, soup pickup 5), without
-    #: rewarding placements that mix ingredients; training-only, never part of the task reward
+    #: the simulator's shaping reward (pot placement 3, dish pickup 3, soup pickup 5), paid only for
+    #: progress towards a soup that is worth something (see :meth:`OvercookedGame.step`);
+    #: training-only, never part of the task reward
     shaped: float = 0.0
 
 
@@ -389,12 +390,41 @@ class OvercookedGame(Game):
             if held in INGREDIENTS and events[f"potting_{held}"][i] and any(x != held for x in before):
                 mixes += 1
                 shaped_total -= float(self.mdp.reward_shaping_params["PLACEMENT_IN_POT_REW"])
+            shaped_total -= self._worthless_pickup_shaping(sim, i, held, events, float(shaped[i]))
         explosions = mixes if self.explosion_penalty else 0
         self.mdp.resolve_movement(sim, actions)
         self.mdp.step_environment_effects(sim)
         delivered = tuple(cast(Soup, c.held) for c, done in zip(state.chefs, events["soup_delivery"], strict=True) if done)
         reward = sparse_total + self.explosion_penalty * explosions
         return KitchenStep(self.from_sim(sim), reward, delivered, explosions, shaped_total)
+
+    def _worthless_pickup_shaping(
+        self, sim: OvercookedState, i: int, held: str | None, events: dict[str, list[bool]], paid: float
+    ) -> float:
+        """The simulator's pickup shaping that chef ``i`` just earned for a soup worth nothing.
+
+        The simulator pays soup pickup (5) for any soup and dish pickup (3) whenever a pot is non-empty,
+        so with the new dynamics a one-ingredient or mixed soup (value 0, cooked in a few steps) earns
+        dish + soup shaping and becomes the easiest thing to farm: trained chefs learnt to deliver 12-14
+        worthless soups per episode. We withhold the soup bonus for a soup of value 0, and the dish bonus
+        unless some pot still holds a promising soup (one kind of ingredient, and if cooking, a recipe
+        worth something).
+        """
+        params = self.mdp.reward_shaping_params
+        if held == "dish" and events["soup_pickup"][i]:
+            soup = sim.players[i].held_object
+            if self.mdp.get_recipe_value(sim, soup.recipe) == 0:
+                return float(params["SOUP_PICKUP_REWARD"])
+        if held is None and events["dish_pickup"][i] and paid > 0:
+            if not any(self._promising(sim, obj) for obj in sim.objects.values() if obj.name == "soup"):
+                return float(params["DISH_PICKUP_REWARD"])
+        return 0.0
+
+    def _promising(self, sim: OvercookedState, soup: Any) -> bool:
+        kinds = set(soup.ingredients)
+        if len(kinds) != 1:
+            return False
+        return not (soup.is_cooking or soup.is_ready) or self.mdp.get_recipe_value(sim, soup.recipe) > 0
 
     def shaped_reward(self, state: Hashable, joint_action: JointAction) -> float:
         """The training-only shaping reward of one joint step (see :class:`KitchenStep`)."""

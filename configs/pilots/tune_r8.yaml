@@ -1,0 +1,15 @@
+# Kitchen learning pilot 'tune_r8' (results/REPORT.md, 'Training in the kitchen'): R6 with the fixed shaping (no pickup bonus for worthless soups).
+#   prcli train --config configs/pilots/tune_r8.yaml --out results/runs/pilots/tune_r8
+env: close_pot_far_pot
+method: baseline
+total_steps: 400000
+agent_phase_steps: 13440
+adversary_phase_steps: 0
+n_envs: 8
+dr_prob: 0.2
+eval_every: 3
+threads: 1
+shaping: 1.0
+shaping_anneal_steps: 400000
+network: {arch: mlp, hidden: [128, 128]}
+ppo: {learning_rate: 0.001, n_steps: 105, batch_size: 210, n_epochs: 4, gamma: 0.99, gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.01, ent_coef_final: 0.0}
