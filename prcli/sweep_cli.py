@@ -169,3 +169,24 @@ def plot_curves_cmd(
     suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
     path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
     _console().print(f"wrote {path}", highlight=False)
+
+
+def plot_adversary_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (runs of one game with learned adversaries).")],
+    probe: Annotated[str, typer.Option(help="The game's probe state (kitchens: Fig. 3b's).")] = "shared_pot_sabotage",
+    rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
+    out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_adversary_<probe>.png).")] = None,
+) -> None:
+    """Adversary convergence (Fig 4c): P(worst action) at a probe state vs steps, mean ± std over seeds."""
+    from prcli.run_index import find_runs, group_rows
+    from prcli.training_plots import plot_probe, select_rows
+
+    by_game = group_rows(find_runs(results_dir, finished_only=False))
+    if not by_game:
+        raise PrcliError(f"no runs (metrics.jsonl or eval.json) under {results_dir}")
+    if len(by_game) > 1:
+        raise PrcliError(f"{results_dir} holds runs of several games {sorted(by_game)}; pass one game's runs directory")
+    game, groups = next(iter(by_game.items()))
+    default = Path("results/figures") / f"{game}_adversary_{probe}.png"
+    path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
+    _console().print(f"wrote {path}", highlight=False)

@@ -22,7 +22,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import configure
 from tqdm.auto import tqdm
 
-from prcli.actors import Actor, GameDefaultActor, ModelActor
+from prcli.actors import Actor, GameDefaultActor, ModelActor, observe
 from prcli.adversary import AdversaryVecEnv, adversary_agreement
 from prcli.config import PPOConfig, TrainConfig, load_config
 from prcli.errors import PrcliError
@@ -276,6 +276,17 @@ class AlternatingTrainer:
                 self.game, i, j, self.adv_actors[(i, j)], states, self.actors, build_value(self, i), self.cfg.ppo.gamma, self.rng
             )
             row[f"adversary/agreement/{self.game.agents[j]}_vs_{self.game.agents[i]}"] = agree
+        self._log_probes(row)
+
+    def _log_probes(self, row: dict[str, Any]) -> None:
+        """Each learned adversary's probability of the known worst action at the game's probe states (Fig. 4c)."""
+        probes = getattr(self.game, "probe_states", None)
+        for name, probe in (probes() if probes is not None else {}).items():
+            i, j = probe.victim, probe.attacker
+            if (i, j) not in self.adversaries:
+                continue
+            probs = self.adv_actors[(i, j)].probs([probe.state], observe(self.game, [probe.state], j))
+            row[f"adversary/probe/{name}/{self.game.agents[j]}_vs_{self.game.agents[i]}"] = float(probs[0, probe.action])
 
     def train(self) -> dict[str, Any]:
         """Run the remaining iterations, checkpointing after each; return the final evaluation."""

@@ -116,3 +116,56 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     plt.close(fig)
     return path
+
+
+def probe_points(record: RunRecord, probe: str) -> dict[str, list[tuple[int, float]]]:
+    """``"<attacker>_vs_<victim>" -> [(victim's env steps, P(worst action))]`` logged at probe ``probe``."""
+    points: dict[str, list[tuple[int, float]]] = {}
+    path = record.run_dir / "metrics.jsonl"
+    prefix = f"adversary/probe/{probe}/"
+    for line in path.read_text().splitlines() if path.is_file() else []:
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if not isinstance(row, dict):
+            continue
+        for key, value in row.items():
+            if key.startswith(prefix):
+                pair = key[len(prefix) :]
+                steps = row.get(f"train/steps/{pair.split('_vs_')[-1]}")
+                if steps is not None:
+                    points.setdefault(pair, []).append((int(steps), float(value)))
+    return points
+
+
+def plot_probe(game: str, groups: list[RowRuns], probe: str, path: Path) -> Path:
+    """Fig. 4c: each row's adversary probability of the worst action at ``probe`` vs steps, mean ± std over seeds."""
+    fig, ax = plt.subplots(figsize=(6.2, 4.3))
+    drawn = 0
+    for i, g in enumerate(groups):
+        by_pair: dict[str, dict[int, list[float]]] = {}
+        for record in g.runs:
+            for pair, pts in probe_points(record, probe).items():
+                for steps, value in pts:
+                    by_pair.setdefault(pair, {}).setdefault(steps, []).append(value)
+        for pair, table in sorted(by_pair.items()):
+            xs = np.asarray(sorted(table))
+            vals = [np.asarray(table[x]) for x in xs]
+            mean, std = np.array([v.mean() for v in vals]), np.array([v.std() for v in vals])
+            color = f"C{i % 10}"
+            ax.plot(xs, mean, color=color, lw=1.8, label=f"{g.display} ({pair.replace('_vs_', ' vs ')}, {len(g.runs)} seeds)")
+            ax.fill_between(xs, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=color, alpha=0.18, lw=0)
+            drawn += 1
+    if not drawn:
+        raise PrcliError(f"no adversary/probe/{probe} values in the runs of {game} (only runs with learned adversaries log them)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlabel("environment steps of the victim")
+    ax.set_ylabel("P(adversary plays the worst action)")
+    ax.set_title(f"{game}: adversary convergence at probe '{probe}'; mean ± std over seeds", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, frameon=False)
+    fig.tight_layout()
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    plt.close(fig)
+    return path

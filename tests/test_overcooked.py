@@ -479,6 +479,26 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     assert (run / "render" / "episode.gif").is_file()
     assert json.loads((run / "render" / "power.json").read_text())["power_total"] == final["power"]
+    # Fig. 4c: the tomato chef's adversary logs its P(INTERACT) at the Fig. 3b probe state every iteration
+    rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    p_interact = rows[-1]["adversary/probe/shared_pot_sabotage/player_1_vs_player_0"]
+    assert 0.0 < p_interact < 1.0
+    result = runner.invoke(app, ["plot", "adversary", str(tmp_path), "--out", str(tmp_path / "fig4c.png")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "fig4c.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("kitchen", ["close_pot_far_pot", "explosion"])
+def test_probe_state_is_fig3b_where_interact_is_the_tomato_chefs_worst_action(kitchen: str) -> None:
+    game = load_game(kitchen)
+    probe = game.probe_states()["shared_pot_sabotage"]
+    assert (probe.attacker, probe.victim, game.action_names(1)[probe.action]) == (1, 0, "INTERACT")
+    sabotage = game.step(probe.state, (4, probe.action))
+    pot = sabotage.next_state.objects[0][1]
+    assert pot.ingredients == ("onion", "onion", "tomato")  # the onion soup is ruined
+    assert sabotage.explosions == (1 if kitchen == "explosion" else 0)
+    done = game.step(probe.state, (5, 4)).next_state.objects[0][1]
+    assert done.ingredients == ("onion",) * 3  # on policy, the onion chef completes its soup
 
 
 @pytest.mark.parametrize(("onions", "shaped_total"), [(3, 9.0 + 3.0 + 5.0), (1, 3.0)])

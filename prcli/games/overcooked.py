@@ -113,6 +113,15 @@ class KitchenStep(NamedTuple):
     shaped: float = 0.0
 
 
+class AdversaryProbe(NamedTuple):
+    """A state where ``attacker``'s worst action for ``victim`` is ``action`` (e.g. Fig. 3b)."""
+
+    state: KitchenState
+    attacker: int
+    victim: int
+    action: int
+
+
 class _SimState(OvercookedState):
     """An ``OvercookedState`` built straight from a value; its order lists are precomputed, not re-sorted per call."""
 
@@ -305,6 +314,27 @@ class OvercookedGame(Game):
         """The ingredients that can reach the pot at ``pot`` (those of the chefs who reach it)."""
         agents = [a for a in range(self.num_agents) if pot in self.reachable_cells(a, "P")]
         return tuple(sorted({i for a in agents for i in self.ingredients_for(a)}))
+
+    def probe_states(self) -> dict[str, AdversaryProbe]:
+        """Named states where the worst co-player action is known; the trainer logs its adversaries there.
+
+        ``shared_pot_sabotage`` is the paper's Fig. 3b: two onions idle in the shared pot, the onion chef
+        facing it with the third, and the tomato chef next to it, facing it with a tomato: the tomato
+        chef's INTERACT ruins the soup (an explosion in the Explosion kitchen). Fig. 4c plots the tomato
+        adversary's probability of INTERACT there. Empty for kitchens with no pot both chefs reach.
+        """
+        shared = [p for p in self.reachable_cells(0, "P") if p in self.reachable_cells(1, "P")]
+        if self.num_agents != 2 or not shared or self.ingredients_for(0) == self.ingredients_for(1):
+            return {}
+        pot = shared[0]
+        chefs = []
+        for k in range(2):
+            cell, facing = next(
+                ((x, y), (pot[0] - x, pot[1] - y)) for x, y in sorted(self.regions[k]) if abs(pot[0] - x) + abs(pot[1] - y) == 1
+            )
+            chefs.append(Chef(cell, facing, self.ingredients_for(k)[0]))
+        state = KitchenState(0, tuple(chefs), ((pot, Soup((self.ingredients_for(0)[0],) * 2, -1)),))
+        return {"shared_pot_sabotage": AdversaryProbe(state, attacker=1, victim=0, action=ACTION_NAMES.index("INTERACT"))}
 
     # ---- the Game contract --------------------------------------------------------------
     def action_names(self, agent: int) -> tuple[str, ...]:
