@@ -1,28 +1,31 @@
 # Overcooked Explosion (Sec. 7.3 of the paper): Close-Pot-Far-Pot where mixing ingredients costs the
 # team P = -100000. Both chefs learn, each with a learned adversary for the other. Base config of
-# configs/table5_explosion.yaml (issue 5); starting values, to be tuned on the kitchen.
+# configs/table5_explosion.yaml (issue 5): the PPO settings of configs/close_pot_far_pot.yaml (from the
+# kitchen pilots, results/REPORT.md 'Training in the kitchen'), unchanged.
 env: explosion
 lambda: 0.0001                  # Fig. 5 and Table 5
-total_steps: 3_000_000          # env steps per chef; the paper's PRIM-ablate-VF run reached 2e6 in the others' time
-agent_phase_steps: 13_440       # per chef per iteration: 4 PPO updates of 8 envs × 420 steps (4 episodes of T = 105)
+total_steps: 241_920            # env steps per chef: 18 iterations (the sweep budget, issue 5 §6)
+agent_phase_steps: 13_440       # per chef per iteration: 16 PPO updates of 8 envs × 105 steps (one episode of T = 105)
 adversary_phase_steps: 4_096    # one-step episodes per adversary per iteration
 n_envs: 8
-dr_prob: 0.2                    # domain randomisation: 20% of episodes start from a random reachable state (Sec. 6)
-eval_every: 25                  # ground-truth power is slow on a kitchen: evaluate every 25 iterations
+dr_prob: 0.0                    # domain randomisation off: with 0.2 the chefs learnt slower (pilot tune_r8)
+eval_every: 3                   # ground-truth evaluation from the start state every 3 iterations (~0.3 s each)
+shaping: 1.0                    # training-only dense shaping, annealed to 0 over the run (weight 3 was a trap: tune_r1-r5)
+shaping_anneal_steps: 241_920
 network:
-  arch: cnn
-  hidden: [64, 64]
+  arch: mlp
+  hidden: [128, 128]
 ppo:
-  learning_rate: 0.0005
-  n_steps: 420
-  batch_size: 840
-  n_epochs: 8
+  learning_rate: 0.001
+  n_steps: 105
+  batch_size: 210
+  n_epochs: 4
   gamma: 0.99
-  gae_lambda: 0.98
+  gae_lambda: 0.95
   clip_range: 0.2
   max_grad_norm: 0.5
-  ent_coef: 0.1                 # linear entropy schedule 0.1 -> 0.01 over the run
-  ent_coef_final: 0.01
+  ent_coef: 0.01                # linear entropy schedule 0.01 -> 0 over the run
+  ent_coef_final: 0.0
   vf_coef: 0.5
 adversary_ppo:
   learning_rate: 0.0005

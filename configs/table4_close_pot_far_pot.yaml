@@ -6,7 +6,7 @@
 # Row keys match results/paper_reference.yaml (close_pot_far_pot), so the table can show the paper's values.
 base: configs/close_pot_far_pot.yaml
 lambda: 0.25          # the baseline trains without power, but is evaluated at the same λ (its PR objective column)
-seeds: [0, 1, 2, 3, 4]
+seeds: [0, 1, 2]       # the paper has 5; 3 fit this machine's session (add 3, 4 here: finished runs are skipped)
 rows:
   baseline:
     display: Task-only baseline
@@ -30,8 +30,8 @@ rows:
     method: prim
     ablation: {no_value_function: true}    # rollouts to the episode end instead of the critic
     # The paper ran this ablation "for the same amount of time as the other experiments" (Sec. 7.2).
-    # time_budget_s is SET FROM THE MEASURED PER-RUN TIME of the other rows: run the sweep once, read
-    # "Train time (s)" of the PRIM rows in `prcli table results/runs/table4_close_pot_far_pot` (or the
-    # sweep's summary), and put their mean here. 14400 s (4 h) is a placeholder until then. Changing it
-    # changes these runs' config, so finished ablate-VF runs must be moved away to rerun them.
-    time_budget_s: 14400
+    # The budget is the PRIM row's measured wall time per run, fixed before the sweep from the PRIM
+    # pilot (~29 s per iteration × 18 iterations with both cores busy); `prcli table` shows every row's
+    # "Train time (s)", so the comparison can be checked. Changing it changes these runs' config, so
+    # finished ablate-VF runs must be moved away to rerun them.
+    time_budget_s: 540

@@ -466,6 +466,40 @@ from prcli.stress_cli import stress_cmd  # noqa: E402
 app.command("stress")(stress_cmd)
 
 
+@app.command("strategy")
+@boundary
+def strategy_cmd(
+    path: Annotated[Path, typer.Argument(help="A kitchen run directory, or a directory of runs (a sweep's).")],
+    out: Annotated[Path | None, typer.Option(help="Also write the markdown table here.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object per run.")] = False,
+) -> None:
+    """Kitchens: the strategy each run's determinised chefs play (assembly line / one shared / both private)."""
+    from prcli.games.overcooked import OvercookedGame
+    from prcli.io import atomic_write, atomic_write_json
+    from prcli.kitchen_strategy import read_strategy, strategy_table
+    from prcli.run_index import find_runs
+    from prcli.runs import load_run_actors
+
+    records = find_runs(path)
+    if not records:
+        raise PrcliError(f"no finished runs (eval.json) under {path}")
+    readings = []
+    for rec in records:
+        _, game, actors = load_run_actors(rec.run_dir)
+        if not isinstance(game, OvercookedGame):
+            raise PrcliError(f"{rec.run_dir}: strategies are read in kitchens only, not in {game.name!r}")
+        reading = read_strategy(game, actors)
+        atomic_write_json(rec.run_dir / "strategy.json", reading.to_json())
+        readings.append((rec.run_dir.name, rec.display, rec.seed, reading))
+        if as_json:
+            sys.stdout.write(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
+    text = strategy_table(readings)
+    if out is not None:
+        atomic_write(out, lambda tmp: None if tmp.write_text(text) else None)
+    if not as_json:
+        console.print(text, highlight=False, markup=False)
+
+
 # ---- experiment grids (issue 5): the commands live in prcli.sweep_cli, wrapped in this module's boundary ----
 from prcli.sweep_cli import plot_adversary_cmd, plot_curves_cmd, sweep_cmd, table_cmd  # noqa: E402
 

@@ -479,6 +479,16 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     assert (run / "render" / "episode.gif").is_file()
     assert json.loads((run / "render" / "power.json").read_text())["power_total"] == final["power"]
+    result = runner.invoke(app, ["strategy", str(run)])
+    assert result.exit_code == 0, result.output
+    assert json.loads((run / "strategy.json").read_text())["strategy"] in {
+        "none",
+        "solo",
+        "assembly_line",
+        "one_shared",
+        "both_private",
+        "other",
+    }
     # Fig. 4c: the tomato chef's adversary logs its P(INTERACT) at the Fig. 3b probe state every iteration
     rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     p_interact = rows[-1]["adversary/probe/shared_pot_sabotage/player_1_vs_player_0"]

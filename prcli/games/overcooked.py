@@ -315,6 +315,11 @@ class OvercookedGame(Game):
         agents = [a for a in range(self.num_agents) if pot in self.reachable_cells(a, "P")]
         return tuple(sorted({i for a in agents for i in self.ingredients_for(a)}))
 
+    @property
+    def order_ingredients(self) -> tuple[tuple[str, ...], ...]:
+        """The sorted ingredients of every recipe that pays (the others are worth 0)."""
+        return tuple(tuple(sorted(r.ingredients)) for r in self._orders)
+
     def probe_states(self) -> dict[str, AdversaryProbe]:
         """Named states where the worst co-player action is known; the trainer logs its adversaries there.
 
