@@ -84,6 +84,12 @@ class TrainConfig(Strict):
     shaping_anneal_steps: int = Field(
         1_000_000, ge=1, description="Env steps per agent over which the shaping weight falls linearly to 0."
     )
+    penalty_ramp_steps: int = Field(
+        0,
+        ge=0,
+        description="Kitchens with an explosion penalty: env steps per agent over which the penalty in the training "
+        "reward rises linearly from 0 to full (0: full from the start). Training-only; evaluations use the full penalty.",
+    )
     time_budget_s: float | None = Field(
         None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
     )

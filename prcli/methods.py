@@ -14,7 +14,7 @@ from prcli.values import CriticValue, RolloutValue, ValueFn
 from prcli.wrappers.ego_vec_env import ActionHook, RewardHook, step_states
 from prcli.wrappers.prim import PrimPowerReward
 from prcli.wrappers.sbpr import SBPRAdversaryInjection
-from prcli.wrappers.shaping import ShapingReward, SumOfRewardHooks
+from prcli.wrappers.shaping import PenaltyRamp, ShapingReward, SumOfRewardHooks
 
 if TYPE_CHECKING:
     from prcli.trainer import AlternatingTrainer
@@ -112,6 +112,8 @@ def build_hooks(
         reward_hooks.append(PrimPowerReward(cfg.lam, value, adv, coplayers, cfg.ppo.gamma, rng, cfg.aggregate, greedy=greedy))
     if cfg.shaping > 0:
         reward_hooks.append(ShapingReward(game, cfg.shaping, cfg.shaping_anneal_steps))
+    if cfg.penalty_ramp_steps > 0:
+        reward_hooks.append(PenaltyRamp(game, cfg.penalty_ramp_steps))
     if len(reward_hooks) > 1:
         return action_hook, SumOfRewardHooks(reward_hooks)
     return action_hook, reward_hooks[0] if reward_hooks else None

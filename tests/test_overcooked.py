@@ -558,3 +558,24 @@ def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
     assert hook.current_weight() == 0.0
     with pytest.raises(PrcliError, match="has no shaping reward"):
         ShapingReward(load_game("attack_defense"), 1.0, 10)
+
+
+def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only() -> None:
+    from prcli.actors import FixedActionActor
+    from prcli.wrappers.shaping import PenaltyRamp
+
+    game = load_game("explosion")
+    probe = game.probe_states()["shared_pot_sabotage"]
+    ramp = PenaltyRamp(game, ramp_steps=4)
+    # the tomato chef (ego 1) ruins the onion soup in every env: -1e5 task reward, training reward w(t)·(-1e5)
+    env = EgoVecEnv(game, 1, 2, {0: FixedActionActor(4, 6)}, reward_hook=ramp)
+    trained = []
+    for _ in range(3):
+        env.reset()
+        env.states = [probe.state, probe.state]
+        _, reward, _, infos = env.step(np.array([probe.action, probe.action]))
+        trained.append(float(reward[0]))
+        assert [i["task_reward"] for i in infos] == [-100000.0, -100000.0]
+    assert trained == [0.0, -50000.0, -100000.0]  # w = 0/4, 2/4, then 4/4 (2 envs per vector step)
+    with pytest.raises(PrcliError, match="no explosion penalty"):
+        PenaltyRamp(load_game("close_pot_far_pot"), 10)

@@ -53,6 +53,44 @@ class ShapingReward:
         return w * np.array([shaped(s, tuple(int(a) for a in row)) for s, row in zip(states, joint, strict=True)])
 
 
+class PenaltyRamp:
+    """A curriculum on the Explosion penalty: the ego trains on ``w(t) · P`` per explosion, ``w`` rising 0 → 1.
+
+    A random team mixes ingredients often, so from the start a penalty of -1e5 against soups of 20 buries
+    the soup signal (pilots ``explosion_r1``/``r2``: the chefs keep exploding, or stop cooking at all).
+    The hook adds ``(w(t) - 1) · P · explosions`` to the task reward, i.e. takes back the part of the
+    penalty not yet phased in; after ``ramp_steps`` it adds nothing. Task rewards, ``info["task_reward"]``
+    and every evaluation keep the full penalty.
+    """
+
+    def __init__(self, game: Game, ramp_steps: int) -> None:
+        penalty = float(getattr(game, "explosion_penalty", 0.0) or 0.0)
+        if penalty == 0.0:
+            raise PrcliError(f"game {game.name!r} has no explosion penalty to ramp; set penalty_ramp_steps: 0")
+        self.game, self.penalty, self.ramp_steps = game, penalty, max(1, ramp_steps)
+        self.steps = 0
+
+    def current_weight(self) -> float:
+        """The fraction of the penalty in the training reward at the current step count."""
+        return min(1.0, self.steps / self.ramp_steps)
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        w = self.current_weight()
+        self.steps += len(states)
+        if w >= 1.0:
+            return np.zeros(len(states))
+        step = self.game.step  # type: ignore[attr-defined]
+        explosions = np.array([step(s, tuple(int(a) for a in row)).explosions for s, row in zip(states, joint, strict=True)])
+        return (w - 1.0) * self.penalty * explosions
+
+
 class SumOfRewardHooks:
     """Several reward hooks added together (e.g. PRIM's power penalty plus shaping)."""
 
