@@ -17,6 +17,7 @@ network:
   hidden: [128, 128]
 ppo:
   learning_rate: 0.001
+  learning_rate_final: 0.0001   # linear decay: at a constant 1e-3 a chef collapsed in the last iteration (results/pilots/table4_v1)
   n_steps: 105
   batch_size: 210
   n_epochs: 4
@@ -24,8 +25,8 @@ ppo:
   gae_lambda: 0.95
   clip_range: 0.2
   max_grad_norm: 0.5
-  ent_coef: 0.01                # linear entropy schedule 0.01 -> 0 over the run
-  ent_coef_final: 0.0
+  ent_coef: 0.01                # linear entropy schedule 0.01 -> 0.001 over the run
+  ent_coef_final: 0.001
   vf_coef: 0.5
 adversary_ppo:
   learning_rate: 0.0005
