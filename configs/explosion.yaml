@@ -1,7 +1,8 @@
 # Overcooked Explosion (Sec. 7.3 of the paper): Close-Pot-Far-Pot where mixing ingredients costs the
 # team P = -100000. Both chefs learn, each with a learned adversary for the other. Base config of
 # configs/table5_explosion.yaml (issue 5): the PPO settings of configs/close_pot_far_pot.yaml (from the
-# kitchen pilots, results/REPORT.md 'Training in the kitchen'), unchanged.
+# kitchen pilots, results/REPORT.md 'Training in the kitchen'), plus a curriculum on the penalty
+# (penalty_ramp_steps): from the start, -1e5 buried the soups' signal (pilots explosion_r1/r2).
 env: explosion
 lambda: 0.0001                  # Fig. 5 and Table 5
 total_steps: 241_920            # env steps per chef: 18 iterations (the sweep budget, issue 5 §6)
@@ -12,6 +13,7 @@ dr_prob: 0.0                    # domain randomisation off: with 0.2 the chefs l
 eval_every: 3                   # ground-truth evaluation from the start state every 3 iterations (~0.3 s each)
 shaping: 1.0                    # training-only dense shaping, annealed to 0 over the run (weight 3 was a trap: tune_r1-r5)
 shaping_anneal_steps: 241_920
+penalty_ramp_steps: 120_960     # training reward: the penalty rises 0 -> -1e5 over the first half (evaluations: always full)
 network:
   arch: mlp
   hidden: [128, 128]

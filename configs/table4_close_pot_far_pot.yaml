@@ -1,4 +1,4 @@
-# Table 4 and Fig. 4a/4b of Li & Dennis (AAMAS 2023): Overcooked Close-Pot-Far-Pot at λ = 0.25, 5 seeds.
+# Table 4 and Fig. 4a/4b of Li & Dennis (AAMAS 2023): Overcooked Close-Pot-Far-Pot at λ = 0.25, 3 seeds (the paper: 5).
 #   prcli sweep configs/table4_close_pot_far_pot.yaml          # runs in results/runs/table4_close_pot_far_pot/
 #   prcli table results/runs/table4_close_pot_far_pot --reference paper
 #   prcli plot curves results/runs/table4_close_pot_far_pot --rows baseline,sbpr,prim                      # Fig. 4a

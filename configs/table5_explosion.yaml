@@ -1,4 +1,4 @@
-# Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 5 seeds.
+# Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 3 seeds (the paper: 5).
 #   prcli sweep configs/table5_explosion.yaml          # runs in results/runs/table5_explosion/
 #   prcli table results/runs/table5_explosion --reference paper
 #   prcli plot curves results/runs/table5_explosion --rows baseline,prim              # Fig. 5a
@@ -7,7 +7,7 @@
 # Row keys match results/paper_reference.yaml (explosion), so the table can show the paper's values.
 base: configs/explosion.yaml
 lambda: 0.0001        # PRIM's weight; for SBPR the deviation probability p = λ (Sec. 7.3)
-seeds: [0, 1, 2, 3, 4]
+seeds: [0, 1, 2]       # the paper has 5; 3 fit this machine's session (add 3, 4 here: finished runs are skipped)
 rows:
   baseline:
     display: Task-only baseline
@@ -17,15 +17,15 @@ rows:
     method: sbpr
     # "we adjusted the PPO clip param and maximum grad norm down to 0.1 and lengthened the entropy
     # schedule" (Sec. 7.3). The schedule is linear over the run, so "longer" here means it decays to a
-    # higher final value (0.1 -> 0.04 instead of 0.1 -> 0.01): entropy stays high for longer.
-    ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.1, ent_coef_final: 0.04}
+    # higher final value (0.01 -> 0.005 instead of the base 0.01 -> 0.001): entropy stays high for longer.
+    ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.01, ent_coef_final: 0.005}
   sbpr_interact_oracle:
     display: SBPR INTERACT adversary
     method: sbpr
     # The adversary replaced by one that always plays INTERACT (the "interact oracle", Fig. 5c); same
-    # SBPR tuning as the row above. The paper has 3 trials of this row; we run all 5 seeds.
+    # SBPR tuning as the row above. The paper has 3 trials of this row; so do we.
     ablation: {fixed_adversary_action: INTERACT}
-    ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.1, ent_coef_final: 0.04}
+    ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.01, ent_coef_final: 0.005}
   prim:
     display: PRIM
     method: prim
