@@ -475,7 +475,7 @@ def strategy_cmd(
 ) -> None:
     """Kitchens: the strategy each run's determinised chefs play (assembly line / one shared / both private)."""
     from prcli.games.overcooked import OvercookedGame
-    from prcli.io import atomic_write, atomic_write_json
+    from prcli.io import atomic_write_json, atomic_write_text
     from prcli.kitchen_strategy import read_strategy, strategy_table
     from prcli.run_index import find_runs
     from prcli.runs import load_run_actors
@@ -495,7 +495,7 @@ def strategy_cmd(
             sys.stdout.write(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
     text = strategy_table(readings)
     if out is not None:
-        atomic_write(out, lambda tmp: None if tmp.write_text(text) else None)
+        atomic_write_text(out, text)
     if not as_json:
         console.print(text, highlight=False, markup=False)
 
