@@ -7,6 +7,7 @@
 # Row keys match results/paper_reference.yaml (explosion), so the table can show the paper's values.
 base: configs/explosion.yaml
 lambda: 0.0001        # PRIM's weight; for SBPR the deviation probability p = λ (Sec. 7.3)
+overrides: {threads: 1}  # one torch thread per run: this sweep shares the 2 cores with Table 4's
 seeds: [0, 1, 2]       # the paper has 5; 3 fit this machine's session (add 3, 4 here: finished runs are skipped)
 rows:
   baseline:
