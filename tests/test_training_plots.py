@@ -114,3 +114,21 @@ def test_bad_plot_input_is_one_line_exit_2(tmp_path: Path, case: str, message: s
     assert result.exit_code == 2, result.output
     assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "o.png").exists()
+
+
+def test_probe_points_and_the_adversary_plot(tmp_path: Path) -> None:
+    from prcli.training_plots import probe_points
+
+    key = "adversary/probe/shared_pot_sabotage/player_1_vs_player_0"
+    for seed, ps in enumerate([[0.2, 0.6, 0.9], [0.4, 0.8, 1.0]]):
+        d = make_curve_run(tmp_path, "prim", seed, [1.0, 2.0, 3.0])
+        rows = [json.dumps({"iteration": k + 1, "train/steps/player_0": 1000 * (k + 1), key: p}) for k, p in enumerate(ps)]
+        (d / "metrics.jsonl").write_text("\n".join(rows) + "\n")
+    (record, _) = find_runs(tmp_path, finished_only=False)
+    assert probe_points(record, "shared_pot_sabotage") == {"player_1_vs_player_0": [(1000, 0.2), (2000, 0.6), (3000, 0.9)]}
+    out = tmp_path / "fig4c.png"
+    result = runner.invoke(app, ["plot", "adversary", str(tmp_path), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_size > 0
+    bad = runner.invoke(app, ["plot", "adversary", str(tmp_path), "--probe", "nope", "--out", str(tmp_path / "x.png")])
+    assert bad.exit_code == 2 and "no adversary/probe/nope values" in bad.stderr and not (tmp_path / "x.png").exists()
