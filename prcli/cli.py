@@ -497,7 +497,7 @@ def strategy_cmd(
     if out is not None:
         atomic_write_text(out, text)
     if not as_json:
-        console.print(text, highlight=False, markup=False)
+        sys.stdout.write(text)  # markdown as is: a console would wrap the long rows
 
 
 # ---- experiment grids (issue 5): the commands live in prcli.sweep_cli, wrapped in this module's boundary ----
