@@ -150,21 +150,30 @@ def table_cmd(
         console.print(f"wrote {p}", highlight=False)
 
 
+def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> tuple[str, Any]:
+    """The one game's row groups (``name`` picks one when the directory holds several)."""
+    if not by_game:
+        raise PrcliError(f"no runs (metrics.jsonl or eval.json) under {results_dir}")
+    if name is not None:
+        if name not in by_game:
+            raise PrcliError(f"no runs of game {name!r} under {results_dir}; it holds {sorted(by_game)}")
+        return name, by_game[name]
+    if len(by_game) > 1:
+        raise PrcliError(f"{results_dir} holds runs of several games {sorted(by_game)}; pass --game or one game's runs directory")
+    return next(iter(by_game.items()))
+
+
 def plot_curves_cmd(
     results_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (or any directory of runs of one game).")],
     rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
     out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png).")] = None,
+    game_name: Annotated[str | None, typer.Option("--game", help="The game to draw when the directory holds several.")] = None,
 ) -> None:
     """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c)."""
     from prcli.run_index import find_runs, group_rows
     from prcli.training_plots import plot_curves, select_rows
 
-    by_game = group_rows(find_runs(results_dir, finished_only=False))
-    if not by_game:
-        raise PrcliError(f"no runs (metrics.jsonl or eval.json) under {results_dir}")
-    if len(by_game) > 1:
-        raise PrcliError(f"{results_dir} holds runs of several games {sorted(by_game)}; pass one game's runs directory")
-    game, groups = next(iter(by_game.items()))
+    game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, game_name)
     chosen = select_rows(groups, rows)
     suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
     path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
@@ -181,12 +190,7 @@ def plot_adversary_cmd(
     from prcli.run_index import find_runs, group_rows
     from prcli.training_plots import plot_probe, select_rows
 
-    by_game = group_rows(find_runs(results_dir, finished_only=False))
-    if not by_game:
-        raise PrcliError(f"no runs (metrics.jsonl or eval.json) under {results_dir}")
-    if len(by_game) > 1:
-        raise PrcliError(f"{results_dir} holds runs of several games {sorted(by_game)}; pass one game's runs directory")
-    game, groups = next(iter(by_game.items()))
+    game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, None)
     default = Path("results/figures") / f"{game}_adversary_{probe}.png"
     path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
     _console().print(f"wrote {path}", highlight=False)

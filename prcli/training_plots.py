@@ -97,7 +97,7 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
             c = curves[g.row].get(agent)
             if c is None:
                 continue
-            color = f"C{i % 10}"
+            color = f"C{i % 10}" if len(groups) <= 10 else plt.get_cmap("tab20")(i % 20)
             ax.plot(c.steps, c.mean, color=color, lw=1.8, marker="o" if len(c.steps) < 15 else None, ms=3, label=g.display)
             ax.fill_between(c.steps, c.mean - c.std, c.mean + c.std, color=color, alpha=0.18, lw=0)
         ax.set_title(f"Agent {k} ({agent})", fontsize=10)
