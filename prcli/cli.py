@@ -267,7 +267,10 @@ def train_cmd(
 @boundary
 def eval_cmd(
     run_dir: Annotated[Path | None, typer.Argument(help="A run directory written by `prcli train`.")] = None,
-    env: Annotated[str | None, typer.Option("--env", help="Evaluate fixed policies on this game (no run directory).")] = None,
+    env: Annotated[
+        str | None,
+        typer.Option("--env", help="Fixed policies on this game; with a run: its policies in this game."),
+    ] = None,
     policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
     scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy.")] = None,
     lam: Annotated[float | None, typer.Option("--lambda", help="λ for the PR objective (default: the run's).")] = None,
@@ -290,7 +293,8 @@ def eval_cmd(
         game, actors, check_lambda(lam_value), deterministic=not stochastic, aggregate=aggregate, episodes=episodes
     ).to_json()
     if run_dir is not None:
-        atomic_write_json(run_dir / f"eval_{'stochastic' if stochastic else 'deterministic'}.json", res)
+        where = "" if cfg is None or game.name == cfg.env else f"{game.name}_"
+        atomic_write_json(run_dir / f"eval_{where}{'stochastic' if stochastic else 'deterministic'}.json", res)
     if as_json:
         sys.stdout.write(json.dumps(res) + "\n")
         return

@@ -72,15 +72,35 @@ def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
     return dict(enumerate(STRATEGIES[strategy](game)))
 
 
+def transfer_actors(cfg: TrainConfig, trained: Game, actors: dict[int, Actor], game: Game) -> tuple[Game, dict[int, Actor]]:
+    """A run's policies acting in ``game`` (e.g. Close-Pot-Far-Pot chefs in the Explosion kitchen).
+
+    The games must agree on agents, action counts and observation shapes; agents that did not learn
+    play ``game``'s own policy.
+    """
+    same = trained.num_agents == game.num_agents and all(
+        trained.num_actions(i) == game.num_actions(i) and trained.observation_shape(i) == game.observation_shape(i)
+        for i in range(game.num_agents)
+    )
+    if not same:
+        raise PrcliError(
+            f"the run's policies were trained on {trained.name!r}; {game.name!r} has other agents, actions or observations"
+        )
+    learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
+    out: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+    out.update({i: actors[i] for i in learners})
+    return game, out
+
+
 def resolve_actors(
     run_dir: Path | None, env: str | None, policy: list[str] | None, scripted: str | None
 ) -> tuple[TrainConfig | None, Game, dict[int, Actor]]:
     """The policies a command evaluates: a run's models, or a game's default/scripted/fixed policies."""
     cfg: TrainConfig | None = None
     if run_dir is not None:
-        if env is not None:
-            raise PrcliError("give a run directory or --env, not both")
         cfg, game, actors = load_run_actors(run_dir)
+        if env is not None and env != cfg.env:  # the run's policies in another game of the same shapes
+            game, actors = transfer_actors(cfg, game, actors, load_game(env))
     elif env is not None:
         game = load_game(env)
         actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}

@@ -479,6 +479,12 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     assert (run / "render" / "episode.gif").is_file()
     assert json.loads((run / "render" / "power.json").read_text())["power_total"] == final["power"]
+    # the same chefs in the Explosion kitchen (same shapes): a what-if evaluation, written beside the run's own
+    moved = runner.invoke(app, ["eval", str(run), "--env", "explosion", "--lambda", "0.0001", "--json"])
+    assert moved.exit_code == 0, moved.output
+    assert json.loads(moved.stdout)["lambda"] == 0.0001 and (run / "eval_explosion_deterministic.json").is_file()
+    bad = runner.invoke(app, ["eval", str(run), "--env", "attack_defense"])
+    assert bad.exit_code == 2 and "other agents, actions or observations" in bad.stderr
     result = runner.invoke(app, ["strategy", str(run)])
     assert result.exit_code == 0, result.output
     assert json.loads((run / "strategy.json").read_text())["strategy"] in {
