@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import EngFormatter  # noqa: E402
 
 from prcli.errors import PrcliError  # noqa: E402
 from prcli.io import atomic_write  # noqa: E402
@@ -102,6 +103,7 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
             ax.fill_between(c.steps, c.mean - c.std, c.mean + c.std, color=color, alpha=0.18, lw=0)
         ax.set_title(f"Agent {k} ({agent})", fontsize=10)
         ax.set_xlabel(f"environment steps of {agent}")
+        ax.xaxis.set_major_formatter(EngFormatter(sep=""))
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("PR objective  U_task − λ·power")
     lams = sorted({g.lam for g in groups if g.lam is not None})
@@ -149,6 +151,9 @@ def plot_probe(game: str, groups: list[RowRuns], probe: str, path: Path) -> Path
             for pair, pts in probe_points(record, probe).items():
                 for steps, value in pts:
                     by_pair.setdefault(pair, {}).setdefault(steps, []).append(value)
+        for record in g.runs:  # each seed, thin: adversaries end near-deterministic, so the mean hides them
+            for pts in probe_points(record, probe).values():
+                ax.plot(*zip(*pts, strict=True), color=f"C{i % 10}", lw=0.7, alpha=0.35)
         for pair, table in sorted(by_pair.items()):
             xs = np.asarray(sorted(table))
             vals = [np.asarray(table[x]) for x in xs]
@@ -162,7 +167,8 @@ def plot_probe(game: str, groups: list[RowRuns], probe: str, path: Path) -> Path
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlabel("environment steps of the victim")
     ax.set_ylabel("P(adversary plays the worst action)")
-    ax.set_title(f"{game}: adversary convergence at probe '{probe}'; mean ± std over seeds", fontsize=10)
+    ax.set_title(f"{game}: adversary convergence at probe '{probe}'\nmean ± std over seeds (thin: each seed)", fontsize=9)
+    ax.xaxis.set_major_formatter(EngFormatter(sep=""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, frameon=False)
     fig.tight_layout()
