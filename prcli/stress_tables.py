@@ -73,13 +73,13 @@ def stress_curves(results: list[tuple[str, dict[str, Any]]]) -> dict[str, dict[s
             if kind not in ("random", "adversarial") or x is None:
                 continue
             for ego, e in fault["egos"].items():
-                stats = e["worst_over_times"] if axis == "k" and e.get("worst_over_times") else e["faulted"]
+                stats = e["faulted"]  # the worst over fault times is in the table; it is 0 for every learned team
                 out[axis].setdefault(policy, {}).setdefault(ego, []).append((float(x), stats["mean"], stats["std"]))
     return out
 
 
 def plot_stress(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
-    """Ego return vs random-fault probability q, and worst-case return vs adversarial deviation length k."""
+    """Ego return vs random-fault probability q, and vs adversarial deviation length k (uniform fault time)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -90,7 +90,7 @@ def plot_stress(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
     curves = stress_curves(results)
     egos = sorted({ego for axis in curves.values() for pol in axis.values() for ego in pol})
     fig, axes = plt.subplots(2, len(egos), figsize=(5.5 * len(egos), 7.5), squeeze=False)
-    titles = {"q": "random fault: return vs q (mean ± std)", "k": "adversarial-k: worst-case return vs k"}
+    titles = {"q": "random fault: return vs q (mean ± std)", "k": "adversarial-k at a uniform time: return vs k (mean ± std)"}
     for row, axis in enumerate(("q", "k")):
         for col, ego in enumerate(egos):
             ax = axes[row][col]
