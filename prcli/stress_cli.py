@@ -29,7 +29,7 @@ def stress_cmd(
     seed: Annotated[
         int, typer.Option(help="Seed of the fault draws (co-player, times, random actions) and of sampled steps.")
     ] = 0,
-    env: Annotated[str | None, typer.Option("--env", help="Stress fixed policies on this game (no run directory).")] = None,
+    env: Annotated[str | None, typer.Option("--env", help="Fixed policies on this game; with runs: their policies in this game.")] = None,
     policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
     scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy (with --env).")] = None,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
@@ -93,11 +93,11 @@ def _load_runs(
 ) -> tuple[Game, list[RunPolicies]]:
     """The game and every run's policies (``--policy`` overrides applied); all runs must share one game."""
     from prcli.games import load_game
-    from prcli.runs import load_run_actors, load_run_config, parse_policy_overrides, resolve_actors
+    from prcli.runs import load_run_actors, load_run_config, parse_policy_overrides, resolve_actors, transfer_actors
     from prcli.stress import load_adversaries
 
-    if run_dirs and env is not None:
-        raise PrcliError("give run directories or --env GAME, not both")
+    if run_dirs and scripted is not None:
+        raise PrcliError("--scripted replaces both chefs; give it with --env GAME, not with run directories")
     if not run_dirs:
         if env is None:
             raise PrcliError("give run directories, or --env GAME with --policy AGENT=ACTION for fixed policies")
@@ -108,8 +108,11 @@ def _load_runs(
     if len(set(names.values())) > 1:
         raise PrcliError("all runs must be on one game; got " + ", ".join(f"{d} ({g})" for d, g in names.items()))
     runs = []
+    target = load_game(env) if env is not None else None  # the runs' policies in another game of their shapes
     for d in run_dirs:
-        _, game, run_actors = load_run_actors(d)
+        cfg, game, run_actors = load_run_actors(d)
+        if target is not None and target.name != game.name:
+            game, run_actors = transfer_actors(cfg, game, run_actors, target)
         run_actors.update(parse_policy_overrides(game, policy))
         runs.append(RunPolicies(str(d), run_actors, load_adversaries(d, game) if adversaries else {}))
     return game, runs

@@ -231,6 +231,13 @@ def test_trained_run_dirs(tiny_run: Path) -> None:
         b = int(adversaries[(i, 1 - i)].probs([start], observe(game, [start], 1 - i))[0].argmax())
         joint = (0, b) if i == 0 else (b, 0)
         assert learned["egos"][agent]["drop"]["mean"] == 3.0 - game.transition(start, joint)[0].rewards[i]
+    # the run's policies in another game: only one of the same shapes; --scripted is for --env alone
+    for extra, message in [
+        (["--env", "close_pot_far_pot"], "other agents, actions or observations"),
+        (["--scripted", "x"], "--scripted"),
+    ]:
+        bad = runner.invoke(app, ["stress", str(tiny_run), "--fault", "random", *extra])
+        assert bad.exit_code == 2 and message in bad.stderr
 
 
 def test_runs_from_different_games(tmp_path: Path) -> None:
