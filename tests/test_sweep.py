@@ -191,7 +191,7 @@ def test_shipped_table_configs_load() -> None:
     t4 = load_sweep(ROOT / "configs" / "table4_close_pot_far_pot.yaml", check_games=False)
     t5 = load_sweep(ROOT / "configs" / "table5_explosion.yaml", check_games=False)
     for sweep, game, lam in [(t4, "close_pot_far_pot", 0.25), (t5, "explosion", 0.0001)]:
-        assert {r.lam for r in sweep.rows} == {lam} and len({r.seeds for r in sweep.rows}) == 1
+        assert {r.lam for r in sweep.rows} == {lam} and all(set(r.seeds) >= {0, 1, 2} for r in sweep.rows)
         assert [r.name for r in sweep.rows] == list(reference[game]["rows"])
         assert {run.game for run in sweep.runs} == {game} and sweep.runs[0].config.shaping > 0
     vf = next(r for r in t4.runs if r.row.name == "prim_ablate_vf")
