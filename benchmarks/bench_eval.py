@@ -78,8 +78,12 @@ class _Uniform:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--game", default="close_pot_far_pot")
-    ap.add_argument("--policy", choices=["cnn", "mlp", "scripted", "run"], default="cnn",
-                    help="untrained CNN/MLP policies, prcli.scripted's one_shared chefs, or a trained run (--run)")
+    ap.add_argument(
+        "--policy",
+        choices=["cnn", "mlp", "scripted", "run"],
+        default="cnn",
+        help="untrained CNN/MLP policies, prcli.scripted's one_shared chefs, or a trained run (--run)",
+    )
     ap.add_argument("--run", default=None, help="run directory for --policy run")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
