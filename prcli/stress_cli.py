@@ -29,7 +29,7 @@ def stress_cmd(
     seed: Annotated[
         int, typer.Option(help="Seed of the fault draws (co-player, times, random actions) and of sampled steps.")
     ] = 0,
-    env: Annotated[str | None, typer.Option("--env", help="Fixed policies on this game; with runs: their policies in this game.")] = None,
+    env: Annotated[str | None, typer.Option("--env", help="Fixed policies on this game; with runs: theirs in it.")] = None,
     policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
     scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy (with --env).")] = None,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
