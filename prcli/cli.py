@@ -484,9 +484,10 @@ def strategy_cmd(
     from prcli.run_index import find_runs
     from prcli.runs import load_run_actors
 
-    records = find_runs(path)
+    # any run with saved models: a pilot stopped early has its checkpoint but no eval.json
+    records = [r for r in find_runs(path, finished_only=False) if (r.run_dir / "models").is_dir()]
     if not records:
-        raise PrcliError(f"no finished runs (eval.json) under {path}")
+        raise PrcliError(f"no runs with saved models under {path}")
     readings = []
     for rec in records:
         _, game, actors = load_run_actors(rec.run_dir)
