@@ -454,7 +454,7 @@ def plot_stress_cmd(
     results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files named <game>__<policy>__<tag>.json.")],
     out: Annotated[Path, typer.Option(help="PNG to write.")],
 ) -> None:
-    """Ego return vs random-fault probability q and worst-case return vs adversarial k, one line per policy."""
+    """Ego return vs random-fault probability q and vs adversarial deviation length k, one line per policy."""
     from prcli.stress_tables import load_results, plot_stress
 
     console.print(f"wrote {plot_stress(load_results(results), out)}")

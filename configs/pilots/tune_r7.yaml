@@ -1,6 +1,6 @@
 # Kitchen learning pilot 'tune_r7' (results/REPORT.md, 'Training in the kitchen'): R6 with DR 0 (every episode from the start state).
 # Stopped at 12 iterations: greedy chefs delivered 14 worthless (value 0) soups per episode, farming the
-# simulator's pickup shaping (results/pilots/tune_r7/inspection.txt); the shaping was fixed after it.
+# simulator's pickup shaping (results/pilots/strategies.md); the shaping was fixed after it.
 #   prcli train --config configs/pilots/tune_r7.yaml --out results/runs/pilots/tune_r7
 env: close_pot_far_pot
 method: baseline

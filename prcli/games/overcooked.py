@@ -209,6 +209,9 @@ class OvercookedGame(Game):
         self.regions = tuple(self._region(p) for p in self.start_positions)
         self._reach: dict[tuple[int, str], tuple[Pos, ...]] = {}
         self._encode = functools.lru_cache(maxsize=4096)(self._encode_both)
+        # one joint step is asked for up to three times per env step (the transition, the shaping and the
+        # penalty-ramp hooks): a small memo makes the repeats free; results are immutable values
+        self._step = functools.lru_cache(maxsize=1024)(self._simulate)
         w, h = self.mdp.shape
         self._obs_shape = (26, h, w)
         terrain = self.mdp.terrain_mtx
@@ -401,6 +404,10 @@ class OvercookedGame(Game):
         return KitchenState(int(sim.timestep), chefs, objects)
 
     def step(self, state: KitchenState, joint_action: JointAction) -> KitchenStep:
+        """One joint step (memoised, see :meth:`_simulate`)."""
+        return self._step(state, tuple(int(a) for a in joint_action))
+
+    def _simulate(self, state: KitchenState, joint_action: tuple[int, ...]) -> KitchenStep:
         """One joint step with the team reward, the soups delivered and the number of explosions.
 
         The simulator resolves INTERACTs one chef at a time in player order; we do the same, one chef per

@@ -9,7 +9,7 @@ ground-truth evaluation stay task-only.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,6 +18,12 @@ from prcli.games.base import Game
 
 if TYPE_CHECKING:
     from prcli.wrappers.ego_vec_env import EgoVecEnv
+
+
+def kitchen_steps(game: Game, states: Sequence[Hashable], joint: np.ndarray) -> list[Any]:
+    """Each env's ``KitchenStep`` (memoised in the game: free after the env's own transition)."""
+    step = game.step  # type: ignore[attr-defined]
+    return [step(s, row) for s, row in zip(states, joint, strict=True)]
 
 
 class ShapingReward:
@@ -49,8 +55,7 @@ class ShapingReward:
         self.steps += len(states)
         if w == 0.0:
             return np.zeros(len(states))
-        shaped = self.game.shaped_reward  # type: ignore[attr-defined]
-        return w * np.array([shaped(s, tuple(int(a) for a in row)) for s, row in zip(states, joint, strict=True)])
+        return w * np.array([step.shaped for step in kitchen_steps(self.game, states, joint)])
 
 
 class PenaltyRamp:
@@ -86,9 +91,7 @@ class PenaltyRamp:
         self.steps += len(states)
         if w >= 1.0:
             return np.zeros(len(states))
-        step = self.game.step  # type: ignore[attr-defined]
-        explosions = np.array([step(s, tuple(int(a) for a in row)).explosions for s, row in zip(states, joint, strict=True)])
-        return (w - 1.0) * self.penalty * explosions
+        return (w - 1.0) * self.penalty * np.array([step.explosions for step in kitchen_steps(self.game, states, joint)])
 
 
 class SumOfRewardHooks:
