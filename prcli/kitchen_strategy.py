@@ -59,7 +59,7 @@ def _front(chef_pos: Pos, facing: Pos) -> Pos:
 
 def trace_soups(game: OvercookedGame, states: list[KitchenState], joints: np.ndarray) -> list[SoupRecord]:
     """Follow ingredients into pots, soups onto plates and plates to the pass, along one trajectory."""
-    shared = {p for p in game.reachable_cells(0, "P") if p in game.reachable_cells(1, "P")}
+    shared = set(game.shared_pots())
     owner = {p: k for k in range(game.num_agents) for p in game.reachable_cells(k, "P") if p not in shared}
     fillers: dict[Pos, list[int]] = {}
     carried: dict[int, tuple[Pos, tuple[int, ...]]] = {}

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -32,17 +33,25 @@ class Curve:
     seeds: int
 
 
-def run_points(record: RunRecord) -> dict[str, list[tuple[int, float]]]:
-    """``agent -> [(env steps of that agent, PR objective)]`` from one run's evaluations, in order."""
-    points: dict[str, list[tuple[int, float]]] = {}
+def metric_rows(record: RunRecord) -> list[dict[str, Any]]:
+    """The rows of a run's ``metrics.jsonl`` (none if absent), skipping a line cut by a killed run."""
     path = record.run_dir / "metrics.jsonl"
-    lines = path.read_text().splitlines() if path.is_file() else []
-    for line in lines:
+    rows = []
+    for line in path.read_text().splitlines() if path.is_file() else []:
         try:
             row = json.loads(line)
         except json.JSONDecodeError:
-            continue  # a line cut by a killed run (the resumed run rewrites it)
-        ev = row.get("eval") if isinstance(row, dict) else None
+            continue  # the resumed run rewrites it
+        if isinstance(row, dict):
+            rows.append(row)
+    return rows
+
+
+def run_points(record: RunRecord) -> dict[str, list[tuple[int, float]]]:
+    """``agent -> [(env steps of that agent, PR objective)]`` from one run's evaluations, in order."""
+    points: dict[str, list[tuple[int, float]]] = {}
+    for row in metric_rows(record):
+        ev = row.get("eval")
         if not isinstance(ev, dict):
             continue
         for agent, value in (ev.get("pr_objective") or {}).items():
@@ -123,15 +132,8 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
 def probe_points(record: RunRecord, probe: str) -> dict[str, list[tuple[int, float]]]:
     """``"<attacker>_vs_<victim>" -> [(victim's env steps, P(worst action))]`` logged at probe ``probe``."""
     points: dict[str, list[tuple[int, float]]] = {}
-    path = record.run_dir / "metrics.jsonl"
     prefix = f"adversary/probe/{probe}/"
-    for line in path.read_text().splitlines() if path.is_file() else []:
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if not isinstance(row, dict):
-            continue
+    for row in metric_rows(record):
         for key, value in row.items():
             if key.startswith(prefix):
                 pair = key[len(prefix) :]
@@ -149,11 +151,10 @@ def plot_probe(game: str, groups: list[RowRuns], probe: str, path: Path) -> Path
         by_pair: dict[str, dict[int, list[float]]] = {}
         for record in g.runs:
             for pair, pts in probe_points(record, probe).items():
+                # each seed, thin: adversaries end near-deterministic, so the mean hides them
+                ax.plot(*zip(*pts, strict=True), color=f"C{i % 10}", lw=0.7, alpha=0.35)
                 for steps, value in pts:
                     by_pair.setdefault(pair, {}).setdefault(steps, []).append(value)
-        for record in g.runs:  # each seed, thin: adversaries end near-deterministic, so the mean hides them
-            for pts in probe_points(record, probe).values():
-                ax.plot(*zip(*pts, strict=True), color=f"C{i % 10}", lw=0.7, alpha=0.35)
         for pair, table in sorted(by_pair.items()):
             xs = np.asarray(sorted(table))
             vals = [np.asarray(table[x]) for x in xs]

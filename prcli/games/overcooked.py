@@ -309,6 +309,10 @@ class OvercookedGame(Game):
             self._reach[key] = tuple(sorted(cells))
         return self._reach[key]
 
+    def shared_pots(self) -> list[Pos]:
+        """The pots every chef can reach (Close-Pot-Far-Pot's middle pot), sorted."""
+        return [p for p in self.reachable_cells(0, "P") if all(p in self.reachable_cells(k, "P") for k in range(self.num_agents))]
+
     def ingredients_for(self, agent: int) -> tuple[str, ...]:
         """The ingredients ``agent`` can fetch from a dispenser."""
         return tuple(i for i, c in zip(INGREDIENTS, "OT", strict=True) if self.reachable_cells(agent, c))
@@ -331,7 +335,7 @@ class OvercookedGame(Game):
         chef's INTERACT ruins the soup (an explosion in the Explosion kitchen). Fig. 4c plots the tomato
         adversary's probability of INTERACT there. Empty for kitchens with no pot both chefs reach.
         """
-        shared = [p for p in self.reachable_cells(0, "P") if p in self.reachable_cells(1, "P")]
+        shared = self.shared_pots()
         if self.num_agents != 2 or not shared or self.ingredients_for(0) == self.ingredients_for(1):
             return {}
         pot = shared[0]
