@@ -1,0 +1,58 @@
+"""Vector-step time of the Explosion kitchen with the shaping and penalty-ramp hooks, memoised kitchen step vs not.
+
+The env's transition and both hooks ask for the same joint step; ``OvercookedGame.step`` memoises it.
+Prints the median over interleaved repeats and the ratio (co-player uniform, no torch involved).
+
+    python benchmarks/bench_kitchen_step.py [--steps 500] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Hashable, Sequence
+
+import numpy as np
+
+from prcli.games import load_game
+from prcli.wrappers import EgoVecEnv
+from prcli.wrappers.shaping import PenaltyRamp, ShapingReward, SumOfRewardHooks
+
+
+class _Uniform:
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        return np.full((len(states), 6), 1 / 6)
+
+
+def vector_step_ms(memoised: bool, steps: int) -> float:
+    """Mean ms per vector step of 8 envs."""
+    game = load_game("explosion")
+    if not memoised:
+        game._step = game._simulate  # type: ignore[attr-defined]
+    hooks = SumOfRewardHooks([ShapingReward(game, 1.0, 10**6), PenaltyRamp(game, 10**5)])
+    env = EgoVecEnv(game, 0, 8, {1: _Uniform()}, reward_hook=hooks)
+    env.reset()
+    rng = np.random.default_rng(0)
+    t = time.perf_counter()
+    for _ in range(steps):
+        env.step_async(rng.integers(0, 6, 8))
+        env.step_wait()
+    return (time.perf_counter() - t) / steps * 1e3
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=500)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    times: dict[bool, list[float]] = {True: [], False: []}
+    for _ in range(args.repeats):
+        for memoised in (True, False):
+            times[memoised].append(vector_step_ms(memoised, args.steps))
+    on, off = statistics.median(times[True]), statistics.median(times[False])
+    print(f"memoised {on:.3f} ms, not {off:.3f} ms per vector step (median of {args.repeats}); ratio {off / on:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
