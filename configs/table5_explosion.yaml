@@ -1,4 +1,5 @@
-# Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 3 seeds (the paper: 5).
+# Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 5 seeds as in the
+# paper (the interact-oracle row: 3 trials, as in the paper).
 #   prcli sweep configs/table5_explosion.yaml          # runs in results/runs/table5_explosion/
 #   prcli table results/runs/table5_explosion --reference paper
 #   prcli plot curves results/runs/table5_explosion --rows baseline,prim              # Fig. 5a
@@ -7,8 +8,8 @@
 # Row keys match results/paper_reference.yaml (explosion), so the table can show the paper's values.
 base: configs/explosion.yaml
 lambda: 0.0001        # PRIM's weight; for SBPR the deviation probability p = λ (Sec. 7.3)
-overrides: {threads: 1}  # one torch thread per run: this sweep shares the 2 cores with Table 4's
-seeds: [0, 1, 2]       # the paper has 5; 3 fit this machine's session (add 3, 4 here: finished runs are skipped)
+overrides: {threads: 1}  # one torch thread per run: two runs at once on the 2 cores
+seeds: [0, 1, 2, 3, 4]
 rows:
   baseline:
     display: Task-only baseline
@@ -25,6 +26,7 @@ rows:
     method: sbpr
     # The adversary replaced by one that always plays INTERACT (the "interact oracle", Fig. 5c); same
     # SBPR tuning as the row above. The paper has 3 trials of this row; so do we.
+    seeds: [0, 1, 2]
     ablation: {fixed_adversary_action: INTERACT}
     ppo: {clip_range: 0.1, max_grad_norm: 0.1, ent_coef: 0.01, ent_coef_final: 0.005}
   prim:

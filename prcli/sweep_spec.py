@@ -238,6 +238,9 @@ def _build_rows(
                 problems += _errors(e, f"rows.{name}")
                 break
             runs.append(RunSpec(info, seed, runs_dir / run_dir_name(name, lam, seed), cfg, "threads" in data))
+    # Seed-major: every row's first seed runs before any row's second, so a sweep stopped early (or
+    # cut by a session's end) leaves a comparable table rather than whole rows missing.
+    runs.sort(key=lambda r: r.row.seeds.index(r.seed))
     return rows, runs
 
 

@@ -49,14 +49,14 @@ def test_load_sweep_builds_the_grid(tmp_path: Path) -> None:
     }
     sweep = load_sweep(write_sweep(tmp_path, rows=rows))
     assert [r.name for r in sweep.rows] == ["prim_ablate_adv_norm", "prim_ablate_vf", "sbpr"]
-    assert [r.label for r in sweep.runs] == [
+    assert [r.label for r in sweep.runs] == [  # seed-major: each row's first seed before any second
         "prim_ablate_adv_norm__lam0.5__seed0",
-        "prim_ablate_adv_norm__lam0.5__seed1",
         "prim_ablate_vf__lam0.5__seed7",
         "sbpr__lam0.25__seed0",
+        "prim_ablate_adv_norm__lam0.5__seed1",
         "sbpr__lam0.25__seed1",
     ]
-    norm, _, vf, sbpr, _ = sweep.runs
+    norm, vf, sbpr, _, _ = sweep.runs
     assert norm.config.ablation.no_adversary_norm and norm.row.display == "PRIM ablate adversary norm"
     assert vf.config.time_budget_s == 30 and vf.config.ablation.no_value_function and vf.row.display == "prim_ablate_vf"
     assert sbpr.config.lam == 0.25 and sbpr.config.ppo.clip_range == 0.1 and sbpr.config.ppo.n_steps == 16  # base kept
