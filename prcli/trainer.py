@@ -366,11 +366,18 @@ def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> d
     return trainer.train()
 
 
-def resume_run(run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
-    """Continue an interrupted run from its last checkpoint."""
+def resume_run(run_dir: Path, *, progress: bool = True, threads: int | None = None) -> dict[str, Any]:
+    """Continue an interrupted run from its last checkpoint, on ``threads`` torch threads if given.
+
+    The thread count is the caller's resource, not the run's identity: a run started with 2 threads and
+    resumed by a sweep that gives each worker 1 must use 1, or the two workers' intra-op threads
+    oversubscribe the cores (4-5x slower, ``benchmarks/explosion_slowdown.py``).
+    """
     from prcli.runs import load_run_config
 
     cfg = load_run_config(run_dir)
+    if threads is not None:
+        cfg = cfg.model_copy(update={"threads": threads})
     if (run_dir / "eval.json").exists():
         raise PrcliError(f"{run_dir} is finished (eval.json exists); nothing to resume — start a new run with --out")
     trainer = AlternatingTrainer(cfg, run_dir, progress=progress)
@@ -384,11 +391,11 @@ def run_or_reuse(config: TrainConfig, run_dir: Path, *, progress: bool = False) 
     """Reuse a finished run, resume an interrupted one, or start it; returns (final eval, what happened)."""
     if (run_dir / "eval.json").exists():
         saved = load_config(run_dir / "config.yaml")
-        if saved.model_dump() != config.model_dump():
+        if saved.model_dump(exclude={"threads"}) != config.model_dump(exclude={"threads"}):
             raise PrcliError(f"{run_dir} holds a finished run with a different config; move it away or choose another directory")
         return json.loads((run_dir / "eval.json").read_text()), "reused"
     if (run_dir / "config.yaml").exists():
-        return resume_run(run_dir, progress=progress), "resumed"
+        return resume_run(run_dir, progress=progress, threads=config.threads), "resumed"
     return start_run(config, run_dir, progress=progress), "trained"
 
 

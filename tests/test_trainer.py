@@ -69,6 +69,29 @@ def test_interrupted_run_resumes_from_checkpoint(tmp_path: Path, monkeypatch: py
         start_run(_cfg(), run, progress=False)
 
 
+def test_resume_and_reuse_take_the_callers_threads(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Threads are a resource: a run started on 2 resumes on the caller's 1, and a finished run is reused."""
+    import torch
+
+    from prcli.trainer import run_or_reuse
+
+    run, seen = tmp_path / "run", []
+    original = AlternatingTrainer.train
+
+    def interrupted(self):  # type: ignore[no-untyped-def]
+        seen.append(torch.get_num_threads())
+        if len(seen) == 1:
+            raise KeyboardInterrupt
+        return original(self)
+
+    monkeypatch.setattr(AlternatingTrainer, "train", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        start_run(_cfg(threads=2), run, progress=False)
+    out, how = run_or_reuse(_cfg(threads=1), run)
+    assert how == "resumed" and seen == [2, 1]
+    assert run_or_reuse(_cfg(threads=2), run) == (out, "reused")
+
+
 def test_corrupt_checkpoint_is_reported(tmp_path: Path) -> None:
     run = tmp_path / "run"
     cfg = _cfg(method="prim", total_steps=512)
