@@ -49,7 +49,8 @@ def main() -> None:
         first = time.perf_counter() - t
         t = time.perf_counter()
         model.learn(4 * n, reset_num_timesteps=False)
-        print(f"threads={torch.get_num_threads()} flush={args.flush}: first rollout+update {first:.2f} s; next 4 rollouts+updates {time.perf_counter() - t:.2f} s")
+        rest = time.perf_counter() - t
+        print(f"threads={torch.get_num_threads()} flush={args.flush}: first rollout+update {first:.2f} s; next 4: {rest:.2f} s")
 
 
 if __name__ == "__main__":
