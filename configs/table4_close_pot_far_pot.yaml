@@ -1,5 +1,5 @@
-# Table 4 and Fig. 4a/4b of Li & Dennis (AAMAS 2023): Overcooked Close-Pot-Far-Pot at λ = 0.25, 5 seeds for the
-# baseline and PRIM rows, 3 for the others (the paper: 5 for every row).
+# Table 4 and Fig. 4a/4b of Li & Dennis (AAMAS 2023): Overcooked Close-Pot-Far-Pot at λ = 0.25, 5 seeds for every
+# row, as in the paper.
 #   prcli sweep configs/table4_close_pot_far_pot.yaml          # runs in results/runs/table4_close_pot_far_pot/
 #   prcli table results/runs/table4_close_pot_far_pot --reference paper
 #   prcli plot curves results/runs/table4_close_pot_far_pot --rows baseline,sbpr,prim                      # Fig. 4a
@@ -7,19 +7,17 @@
 # Row keys match results/paper_reference.yaml (close_pot_far_pot), so the table can show the paper's values.
 base: configs/close_pot_far_pot.yaml
 lambda: 0.25          # the baseline trains without power, but is evaluated at the same λ (its PR objective column)
-seeds: [0, 1, 2]       # the paper has 5; 3 fit this machine's session (add 3, 4 here: finished runs are skipped)
+seeds: [0, 1, 2, 3, 4]
 rows:
   baseline:
     display: Task-only baseline
     method: baseline
-    seeds: [0, 1, 2, 3, 4]
   sbpr:
     display: SBPR
     method: sbpr
   prim:
     display: PRIM
     method: prim
-    seeds: [0, 1, 2, 3, 4]
   prim_ablate_adv_norm:
     display: PRIM ablate adversary norm
     method: prim
