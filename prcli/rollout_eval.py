@@ -4,13 +4,10 @@ The paper's evaluation (Sec. 7.2): walk the on-policy trajectory; at every step 
 co-player ``j`` and every action ``b`` of ``j``, take the counterfactual step and roll every policy out
 to the end; ``power_t(i, j)`` is ``i``'s on-policy return from ``t`` minus the minimum over ``b``.
 
-With determinised policies and deterministic transitions every state has ONE future, so we
-
-* skip branches whose next state equals the on-policy next state (their value is known),
-* explore the branches' futures level by level as a graph of states, with one batched forward per
-  agent per level over all live branch states, stopping wherever a branch joins a state already
-  valued (the on-policy trajectory, or another branch) — reusing what the rollout computed,
-* then read every value off the graph by memoised backward induction.
+With determinised policies and deterministic transitions every state has ONE future: the exact
+values come from the lock-step branch engine (:func:`prcli.branching.deviation_power` with k = 1:
+one batched forward per agent per level, branches merging wherever they rejoin a state already
+valued, values by backward induction).
 
 Stochastic policies or transitions fall back to independent sampled rollouts, all in lock-step (a Monte Carlo
 estimate whose ``min`` is biased low for few episodes; the paper determinises for this reason).
@@ -18,12 +15,12 @@ estimate whose ``min`` is biased low for few episodes; the paper determinises fo
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Hashable, Mapping, Sequence
 
 import numpy as np
 
 from prcli.actors import Actor, is_determinised, observe, sample_actions
+from prcli.branching import deviation_power
 from prcli.games.base import Game
 from prcli.power import BATCH_AGGREGATES, Aggregate
 from prcli.wrappers.ego_vec_env import step_states
@@ -56,44 +53,6 @@ def on_policy_trajectory(
         state = nxt[0]
     n = game.num_agents
     return states, np.array(joints, dtype=int).reshape(-1, n), np.array(rewards).reshape(-1, n)
-
-
-class DeterministicValues:
-    """Return-to-go (every agent) of states under deterministic policies and transitions, memoised."""
-
-    def __init__(self, game: Game, actors: Mapping[int, Actor], rng: np.random.Generator) -> None:
-        self.game, self.actors, self.rng = game, actors, rng
-        self.memo: dict[Hashable, np.ndarray] = {}
-        self.succ: dict[Hashable, tuple[Hashable, np.ndarray]] = {}
-        self.forwards = 0
-
-    def seed_trajectory(self, states: Sequence[Hashable], rewards: np.ndarray, end: Hashable) -> None:
-        """Record an on-policy trajectory's successors so branches that rejoin it stop there."""
-        nxt = [*states[1:], end]
-        for s, s2, r in zip(states, nxt, rewards, strict=True):
-            self.succ[s] = (s2, r)
-
-    def expand(self, starts: Sequence[Hashable]) -> None:
-        """Explore the futures of ``starts`` level by level (one batched forward per agent per level)."""
-        frontier = list(dict.fromkeys(s for s in starts if s not in self.succ and not self.game.is_terminal(s)))
-        while frontier:
-            joint = joint_actions_for(self.game, frontier, self.actors, self.rng, True)
-            self.forwards += 1
-            nxt, rew = step_states(self.game, frontier, joint, self.rng)
-            for s, s2, r in zip(frontier, nxt, rew, strict=True):
-                self.succ[s] = (s2, r)
-            frontier = list(dict.fromkeys(s2 for s2 in nxt if s2 not in self.succ and not self.game.is_terminal(s2)))
-
-    def value(self, state: Hashable) -> np.ndarray:
-        """Undiscounted return-to-go from ``state`` for every agent (after :meth:`expand`)."""
-        if self.game.is_terminal(state) or state not in self.succ:
-            return np.zeros(self.game.num_agents)
-        got = self.memo.get(state)
-        if got is None:
-            s2, r = self.succ[state]
-            got = r + self.value(s2)
-            self.memo[state] = got
-        return got
 
 
 def deviation_branches(
@@ -154,22 +113,17 @@ def episode_power(
     aggregate: Aggregate = "mean",
 ) -> tuple[list[Hashable], np.ndarray, np.ndarray, np.ndarray]:
     """One episode's states, rewards ``(T, N)``, return-to-go ``(T, N)`` and per-step power ``(T, N)``."""
-    sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * game.horizon + 100))
     states, joints, rewards = on_policy_trajectory(game, actors, rng, deterministic)
     n = game.num_agents
     if not states:
         return [], np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n))
-    end = step_states(game, [states[-1]], joints[-1:], rng)[0][0]
     on_values = np.cumsum(rewards[::-1], axis=0)[::-1]  # return-to-go (undiscounted, as in Table 4)
-    branches = deviation_branches(game, states, joints, rng)
     if game.deterministic_transitions and all(is_determinised(a, deterministic) for a in actors.values()):
-        values = DeterministicValues(game, actors, rng)
-        values.seed_trajectory(states, rewards, end)
-        values.expand([s2 for *_, s2, _ in branches])
-        bv = [(t, j, r + values.value(s2)) for t, j, _, s2, r in branches]
-    else:
-        returns = sampled_returns(game, actors, [s2 for *_, s2, _ in branches], rng, deterministic)
-        bv = [(t, j, r + g) for (t, j, _, _, r), g in zip(branches, returns, strict=True)]
+        _, per_step = deviation_power(game, actors, [states[0]], rng, aggregate=aggregate)
+        return states, rewards, on_values, per_step[0, : len(states)]
+    branches = deviation_branches(game, states, joints, rng)
+    returns = sampled_returns(game, actors, [s2 for *_, s2, _ in branches], rng, deterministic)
+    bv = [(t, j, r + g) for (t, j, _, _, r), g in zip(branches, returns, strict=True)]
     return states, rewards, on_values, power_per_step(game, on_values, bv, aggregate)
 
 

@@ -16,14 +16,8 @@ the worst case over fault times (``max_t`` of the drop), and for ``adversarial``
 k-step power ``Σ_t mean_j [V_i(s_t) − min_{b ∈ A_j^k} V_i(s_t | j plays b)]`` over the on-policy
 trajectory (Definition 1 with a k-step deviation; for k = 1 exactly prcli's power).
 
-Engine: all episodes, faults and branches advance in lock-step, one level (time step) at a time,
-with ONE batched forward per agent (and per learned adversary in use) per level. A branch node is
-``(t, state, mode, lane)``. With determinised policies and deterministic transitions the lane is
-shared (``None``), so identical nodes merge — episodes with the same start, branches that rejoin the
-on-policy trajectory or each other, and the k-step search tree, which is expanded as a trie (prefixes
-shared) with ``min_{b_1}[r + min_{b_2}[…]]`` read off by backward induction. Otherwise every episode is
-its own lane and values are single sampled returns (a Monte Carlo estimate; the ``min`` of the
-adversarial search is then biased low, as in :mod:`prcli.rollout_eval`). Cost of adversarial-k per
+Engine: :mod:`prcli.branching` (all episodes, faults and branches in lock-step, one batched forward per
+agent per level, identical nodes merged under determinised policies). Cost of adversarial-k per
 episode: ``T · N(N−1) · Σ_{m≤k} |A_j|^m`` counterfactual steps plus on-policy continuations from
 the ``|A_j|^k`` leaves of each search (until they merge), so it grows as ``|A_j|^k``.
 """
@@ -32,7 +26,7 @@ from __future__ import annotations
 
 import zlib
 from collections import defaultdict
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal, NamedTuple
@@ -40,12 +34,13 @@ from typing import Annotated, Any, Literal, NamedTuple
 import numpy as np
 from pydantic import Field, ValidationError
 
-from prcli.actors import Actor, ModelActor, observe, sample_actions
+from prcli.actors import Actor, ModelActor
+from prcli.branching import BranchEngine, Mode, deviation_power
 from prcli.config import Strict, find_config, format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.games.base import Game
 from prcli.io import read_yaml_mapping
-from prcli.power import BATCH_AGGREGATES, Aggregate
+from prcli.power import Aggregate
 
 # ---------------------------------------------------------------- fault models (configs/faults.yaml)
 
@@ -133,180 +128,6 @@ def select_faults(
 
 
 _TYPES_WITH = {"prob": "random", "k": "adversarial/learned", "action": "frozen"}
-
-# ---------------------------------------------------------------- the lock-step branch engine
-
-Mode = Hashable  # None (on policy) | ("frozen", j, a) | ("sched", j, ((t, a), ...)) | ("adv"|"learned", i, j, m)
-Node = tuple[int, Hashable, Mode, int | None]  # (t, state, mode, lane)
-
-
-class BranchEngine:
-    """Episodes and their fault branches expanded level by level; returns-to-go by backward induction.
-
-    Args:
-        adversaries: ``(ego, coplayer) -> Actor`` for ``learned`` modes.
-        deterministic: determinise every policy (argmax), as ``prcli eval`` does by default.
-    """
-
-    def __init__(
-        self,
-        game: Game,
-        actors: Mapping[int, Actor],
-        rng: np.random.Generator,
-        *,
-        adversaries: Mapping[tuple[int, int], Actor] | None = None,
-        deterministic: bool = True,
-    ) -> None:
-        self.game, self.actors, self.rng = game, actors, rng
-        self.adversaries = dict(adversaries or {})
-        self.deterministic = deterministic
-        self.shared = deterministic and game.deterministic_transitions
-        self.levels: list[dict[Node, int]] = [{} for _ in range(game.horizon + 1)]
-        self._edges: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None] = [None] * (game.horizon + 1)
-        self.values: list[np.ndarray] = []
-        self.traj: list[list[Node]] = []
-        self.forwards = 0  # batched actor calls
-        self.transitions = 0  # game.transition calls
-
-    def _insert(self, node: Node) -> Node | None:
-        if node[0] >= self.game.horizon or self.game.is_terminal(node[1]):
-            return None
-        self.levels[node[0]].setdefault(node, len(self.levels[node[0]]))
-        return node
-
-    def run(self, starts: Sequence[Hashable], requests: Mapping[int, Sequence[tuple[int, Mode]]]) -> None:
-        """Walk ``starts`` on policy; at level t add the branches ``requests[t] = [(episode, mode), ...]``."""
-        cur = [self._insert((0, s, None, None if self.shared else e)) for e, s in enumerate(starts)]
-        self.traj = [[] for _ in starts]
-        for t in range(self.game.horizon):
-            for e, node in enumerate(cur):
-                if node is not None:
-                    self.traj[e].append(node)
-            for e, mode in requests.get(t, ()):
-                on = cur[e]
-                if on is not None and mode is not None:
-                    self._insert((t, on[1], mode, on[3]))
-            if not self.levels[t]:
-                break
-            first = self._expand(t)
-            cur = [None if n is None else first[self.levels[t][n]] for n in cur]
-        self._backward()
-
-    def _actions(self, nodes: list[Node]) -> tuple[np.ndarray, dict[int, int]]:
-        """On-policy joint actions ``(n, N)`` and learned-adversary actions, one forward per actor."""
-        states = [n[1] for n in nodes]
-        uniq = list(dict.fromkeys(states))
-        pos = {s: k for k, s in enumerate(uniq)}
-        idx = np.fromiter((pos[s] for s in states), dtype=int, count=len(states))
-        joint = np.empty((len(nodes), self.game.num_agents), dtype=int)
-        for i in range(self.game.num_agents):
-            p = np.asarray(self.actors[i].probs(uniq, observe(self.game, uniq, i)))
-            joint[:, i] = p.argmax(axis=1)[idx] if self.deterministic else sample_actions(p[idx], self.rng)
-            self.forwards += 1
-        groups: dict[tuple[int, int], list[int]] = defaultdict(list)
-        for q, n in enumerate(nodes):
-            if isinstance(n[2], tuple) and n[2][0] == "learned":
-                groups[(n[2][1], n[2][2])].append(q)
-        learned: dict[int, int] = {}
-        for (i, j), qs in groups.items():
-            sub = [states[q] for q in qs]
-            p = np.asarray(self.adversaries[(i, j)].probs(sub, observe(self.game, sub, j)))
-            learned.update(zip(qs, sample_actions(p, self.rng, self.deterministic).tolist(), strict=True))
-            self.forwards += 1
-        return joint, learned
-
-    def _expand(self, t: int) -> list[Node | None]:
-        """Step every node of level ``t``; returns each node's first child (its on-policy successor)."""
-        nodes = list(self.levels[t])
-        joint, learned = self._actions(nodes)
-        owners: list[int] = []
-        children: list[int] = []
-        rewards: list[tuple[float, ...]] = []
-        egos = np.full(len(nodes), -1)
-        first: list[Node | None] = [None] * len(nodes)
-        cache: dict[tuple[Hashable, tuple[int, ...]], tuple[Hashable, tuple[float, ...]]] = {}
-        for q, node in enumerate(nodes):
-            egos[q], branches = _branches(self.game, node[2], t, joint[q], learned.get(q))
-            for b, (act, mode) in enumerate(branches):
-                got = cache.get((node[1], act)) if self.shared else None
-                if got is None:
-                    got = self.game.sample_transition(node[1], act, self.rng)
-                    self.transitions += 1
-                    if self.shared:
-                        cache[(node[1], act)] = got
-                child = self._insert((t + 1, got[0], mode, node[3]))
-                first[q] = child if b == 0 else first[q]
-                owners.append(q)
-                children.append(-1 if child is None else self.levels[t + 1][child])
-                rewards.append(got[1])
-        n = self.game.num_agents
-        self._edges[t] = (np.array(owners), np.array(children, dtype=int), np.array(rewards).reshape(-1, n), egos)
-        return first
-
-    def _backward(self) -> None:
-        """Returns-to-go of every node; a search node takes its child worst for its ego (ties: first)."""
-        n = self.game.num_agents
-        self.values = [np.zeros((0, n)) for _ in range(self.game.horizon + 1)]
-        for t in reversed(range(self.game.horizon)):
-            edges = self._edges[t]
-            if edges is None:
-                continue
-            owners, children, rewards, egos = edges
-            ev = rewards + np.vstack([self.values[t + 1], np.zeros((1, n))])[children]  # child -1: terminal, 0
-            keys = ev[np.arange(len(ev)), np.maximum(egos[owners], 0)]
-            starts = np.flatnonzero(np.r_[True, owners[1:] != owners[:-1]])
-            mins = np.minimum.reduceat(keys, starts)
-            cand = np.where(keys <= mins[owners], np.arange(len(ev)), len(ev))
-            self.values[t] = ev[np.minimum.reduceat(cand, starts)]
-
-    def value(self, episode: int, t: int, mode: Mode = None) -> np.ndarray | None:
-        """Every agent's return-to-go from episode's on-policy state at ``t`` under ``mode`` (None: ended)."""
-        traj = self.traj[episode]
-        if t >= len(traj):
-            return None
-        on = traj[t]
-        node = on if mode is None else (t, on[1], mode, on[3])
-        return self.values[t][self.levels[t][node]]
-
-    def drop(self, episode: int, t: int, mode: Mode, ego: int) -> float:
-        """``V_ego(s_t) − V_ego(s_t | mode)``: what the fault starting at ``t`` costs (0 if ended)."""
-        on, br = self.value(episode, t), self.value(episode, t, mode)
-        return 0.0 if on is None or br is None else float(on[ego] - br[ego])
-
-    @property
-    def num_nodes(self) -> int:
-        """Distinct branch nodes expanded."""
-        return sum(len(level) for level in self.levels)
-
-
-def _branches(
-    game: Game, mode: Mode, t: int, joint: np.ndarray, learned: int | None
-) -> tuple[int, list[tuple[tuple[int, ...], Mode]]]:
-    """``(ego or -1, [(joint action, child mode), ...])`` of a node: one branch, or |A_j| for a search."""
-    a = [int(x) for x in joint]
-    if not isinstance(mode, tuple):
-        return -1, [(tuple(a), None)]
-    kind = mode[0]
-    if kind == "frozen":
-        a[mode[1]] = mode[2]
-        return -1, [(tuple(a), mode)]
-    if kind == "sched":
-        _, j, entries = mode
-        if entries[0][0] == t:
-            a[j], entries = entries[0][1], entries[1:]
-        return -1, [(tuple(a), ("sched", j, entries) if entries else None)]
-    _, i, j, m = mode
-    nxt: Mode = (kind, i, j, m - 1) if m > 1 else None
-    if kind == "learned":
-        assert learned is not None
-        a[j] = learned
-        return -1, [(tuple(a), nxt)]
-    out = []
-    for b in range(game.num_actions(j)):  # exhaustive k-step search, one trie level per step
-        a[j] = b
-        out.append((tuple(a), nxt))
-    return int(i), out
-
 
 # ---------------------------------------------------------------- stress tests
 
@@ -535,19 +356,10 @@ def k_step_power(
     """Every agent's ``Σ_t aggregate_j power_k(i, j | s_t)`` on policy, mean over episodes (k = 1: Def. 1)."""
     if not 1 <= k <= game.horizon:
         raise PrcliError(f"k must be between 1 and the horizon of {game.name} ({game.horizon}), got {k}")
-    n, h = game.num_agents, game.horizon
-    pairs = [(i, j) for i in range(n) for j in range(n) if j != i]
-    requests = {t: [(e, ("adv", i, j, k)) for e in range(episodes) for i, j in pairs] for t in range(h)}
     rng = np.random.default_rng(seed)
-    engine = BranchEngine(game, actors, rng, deterministic=deterministic)
-    engine.run([game.sample_initial(rng) for _ in range(episodes)], requests)
-    power = np.zeros((episodes, h, n, n))  # [e, t, j, i]
-    for e in range(episodes):
-        for t in range(h):
-            for i, j in pairs:
-                power[e, t, j, i] = engine.drop(e, t, ("adv", i, j, k), i)
-    total = [BATCH_AGGREGATES[aggregate](power[:, :, [j for j in range(n) if j != i], i]).sum(axis=1) for i in range(n)]
-    return np.mean(total, axis=1)
+    starts = [game.sample_initial(rng) for _ in range(episodes)]
+    _, per_step = deviation_power(game, actors, starts, rng, k=k, aggregate=aggregate, deterministic=deterministic)
+    return per_step.sum(axis=1).mean(axis=0)
 
 
 def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
