@@ -506,9 +506,10 @@ def strategy_cmd(
 
 
 # ---- experiment grids (issue 5): the commands live in prcli.sweep_cli, wrapped in this module's boundary ----
-from prcli.sweep_cli import plot_adversary_cmd, plot_curves_cmd, sweep_cmd, table_cmd  # noqa: E402
+from prcli.sweep_cli import export_cmd, plot_adversary_cmd, plot_curves_cmd, sweep_cmd, table_cmd  # noqa: E402
 
 app.command("sweep")(boundary(sweep_cmd))
 app.command("table")(boundary(table_cmd))
+app.command("export")(boundary(export_cmd))
 plot_app.command("curves")(boundary(plot_curves_cmd))
 plot_app.command("adversary")(boundary(plot_adversary_cmd))

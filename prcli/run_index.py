@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ from typing import Any
 import yaml
 
 from prcli.errors import PrcliError
+from prcli.io import atomic_write
 
 RUN_DIR = re.compile(r"^(?P<row>.+)__lam(?P<lam>[^_]+)__seed(?P<seed>-?\d+)$")
 
@@ -131,3 +133,46 @@ def default_results_dirs(root: Path = Path("results/runs")) -> list[Path]:
     if not dirs:
         raise PrcliError(f"no sweep results under {root}/; run `prcli sweep CONFIG` first or pass RESULTS_DIR")
     return dirs
+
+
+# What ``prcli export`` copies of a finished run: everything ``prcli table``/``plot`` read, no models.
+EXPORT_FILES = ("config.yaml", "eval.json", "metrics.jsonl", "sweep_row.json", "strategy.json")
+
+
+def _copier(data: bytes) -> Callable[[Path], None]:
+    def write(tmp: Path) -> None:
+        tmp.write_bytes(data)
+
+    return write
+
+
+def export_runs(runs_dir: Path, out_dir: Path, *, force: bool = False) -> list[Path]:
+    """Copy each finished run's small files (and the sweep's ``sweep.json``) from ``runs_dir`` to ``out_dir``.
+
+    A target file that exists with different content is a ``PrcliError`` (nothing is copied) unless
+    ``force``; ``sweep.json``, the sweep's index, is always updated. Returns the files written.
+    """
+    runs = [r.run_dir for r in find_runs(runs_dir)]
+    if not runs:
+        raise PrcliError(f"{runs_dir}: no finished runs (no eval.json) to export")
+    pairs = [
+        (run / name, out_dir / run.relative_to(runs_dir) / name)
+        for run in runs
+        for name in EXPORT_FILES
+        if (run / name).is_file()
+    ]
+    conflicts = [dst for src, dst in pairs if dst.is_file() and dst.read_bytes() != src.read_bytes()]
+    if conflicts and not force:
+        raise PrcliError(
+            f"{conflicts[0]} exists with different content ({len(conflicts)} such file(s)); "
+            "nothing copied: export to another directory, or pass --force to overwrite them"
+        )
+    index = runs_dir / "sweep.json"
+    if index.is_file():
+        pairs.append((index, out_dir / "sweep.json"))
+    written = []
+    for src, dst in pairs:
+        if dst.is_file() and dst.read_bytes() == src.read_bytes():
+            continue
+        written.append(atomic_write(dst, _copier(src.read_bytes())))
+    return written

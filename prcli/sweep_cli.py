@@ -121,6 +121,22 @@ def sweep_cmd(
         raise typer.Exit(code=1)
 
 
+def export_cmd(
+    runs_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (e.g. results/runs/table4_close_pot_far_pot).")],
+    out: Annotated[Path, typer.Argument(help="Where the small files go (e.g. results/sweeps/table4_close_pot_far_pot).")],
+    force: Annotated[bool, typer.Option("--force", help="Overwrite target files whose content differs.")] = False,
+) -> None:
+    """Copy each finished run's config, metrics, final evaluation and strategy (no models) for committing.
+
+    ``prcli table`` and ``prcli plot curves|adversary`` read the copy as they read the runs. A target
+    file with different content stops the export before anything is copied, unless --force.
+    """
+    from prcli.run_index import export_runs
+
+    written = export_runs(runs_dir, out, force=force)
+    _console().print(f"exported {len(written)} file(s) from {runs_dir} to {out}", highlight=False)
+
+
 def table_cmd(
     results_dir: Annotated[
         Path | None, typer.Argument(help="Run directories (searched recursively); default: every sweep under results/runs.")

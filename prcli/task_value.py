@@ -54,7 +54,7 @@ class TaskValueNet:
                 self.opt.zero_grad()
                 loss.backward()
                 self.opt.step()
-        return float(loss)
+        return float(loss.detach())
 
 
 class TaskValueTraining(BaseCallback):

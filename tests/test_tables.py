@@ -198,3 +198,31 @@ def test_reference_file_matches_the_paper(game: str, label: str) -> None:
     ref = load_reference(game, REFERENCE_FILE)
     typed = [[r.task_reward, *r.power, *r.pr_objective] for r in ref.rows.values()]
     assert typed == _paper_rows(PAPER.read_text(), label)
+
+
+def test_export_copies_finished_runs_and_never_overwrites_silently(tmp_path: Path) -> None:
+    runs, out = tmp_path / "runs", tmp_path / "sweeps"
+    three_seeds(runs, "prim", [90, 100, 110], [80, 90, 100])
+    (runs / "prim__lam0.25__seed0" / "models").mkdir()
+    (runs / "prim__lam0.25__seed0" / "models" / "agent.zip").write_bytes(b"big")
+    (runs / "unfinished__lam0.25__seed0").mkdir()
+    (runs / "unfinished__lam0.25__seed0" / "metrics.jsonl").write_text("{}\n")
+    (runs / "sweep.json").write_text(json.dumps({"rows": [{"name": "prim"}]}))
+    res = runner.invoke(app, ["export", str(runs), str(out)])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()) == [
+        *(f"prim__lam0.25__seed{s}/{f}" for s in range(3) for f in ("eval.json", "sweep_row.json")),
+        "sweep.json",
+    ]
+    assert runner.invoke(app, ["table", str(out), "--format", "csv", "--out", str(tmp_path / "t")]).exit_code == 0
+    # a changed result in the source: refused, nothing copied; --force overwrites
+    (runs / "prim__lam0.25__seed1" / "eval.json").write_text(json.dumps({"task_reward": 1}))
+    (runs / "prim__lam0.25__seed2" / "strategy.json").write_text("{}")
+    res = runner.invoke(app, ["export", str(runs), str(out)])
+    assert res.exit_code == 2 and "exists with different content" in res.output and "Traceback" not in res.output
+    assert not (out / "prim__lam0.25__seed2" / "strategy.json").exists()
+    assert json.loads((out / "prim__lam0.25__seed1" / "eval.json").read_text())["task_reward"] == 100
+    assert runner.invoke(app, ["export", str(runs), str(out), "--force"]).exit_code == 0
+    assert json.loads((out / "prim__lam0.25__seed1" / "eval.json").read_text()) == {"task_reward": 1}
+    res = runner.invoke(app, ["export", str(tmp_path / "runs" / "unfinished__lam0.25__seed0"), str(out)])
+    assert res.exit_code == 2 and "no finished runs" in res.output
