@@ -34,6 +34,7 @@ from prcli.networks import policy_kwargs
 from prcli.state_buffer import StateBuffer
 from prcli.task_value import TaskValueNet, TaskValueTraining
 from prcli.wrappers.ego_vec_env import EgoVecEnv
+from prcli.wrappers.sbpr import SBPRAdversaryInjection
 
 
 def seed_everything(seed: int) -> None:
@@ -136,6 +137,7 @@ class AlternatingTrainer:
         self.buffers = {i: StateBuffer() for i in self.learners}
         self.agents: dict[int, PPO] = {}
         self.adversaries: dict[tuple[int, int], PPO] = {}
+        self.injections: dict[int, SBPRAdversaryInjection] = {}
         self.stats = {i: EgoStats() for i in self.learners}
         self.iteration = 0
         self.elapsed_s = 0.0  # training wall time over all sessions of this run (for time budgets)
@@ -171,6 +173,8 @@ class AlternatingTrainer:
             adv = {j: ActorRef(self.adv_actors, (i, j)) for j in self.coplayers(i)}
             value = build_value(self, i)
             action_hook, reward_hook = build_hooks(cfg, game, i, self.coplayers(i), adv, value, self.rng)
+            if isinstance(action_hook, SBPRAdversaryInjection):
+                self.injections[i] = action_hook
             env = EgoVecEnv(
                 game,
                 i,
@@ -314,9 +318,12 @@ class AlternatingTrainer:
                 callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
                 if i in self.task_values:
                     callbacks.append(TaskValueTraining(self.task_values[i]))
+                injected = self.injections[i].injected if i in self.injections else 0
                 self.agents[i].learn(cfg.phase_steps, reset_num_timesteps=False, callback=callbacks)
                 stats = self.stats[i].take()
                 name = self.game.agents[i]
+                if i in self.injections:  # SBPR: steps at which the adversary's action was injected
+                    row[f"sbpr/injected_steps/{name}"] = self.injections[i].injected - injected
                 row[f"train/task_return/{name}"] = stats["task_return"]
                 row[f"power/estimate/{name}"] = stats["power_estimate"]
                 row[f"train/steps/{name}"] = int(self.agents[i].num_timesteps)

@@ -36,6 +36,11 @@ def test_learned_action_on_attack_defense_matches_solve(tmp_path: Path, method: 
     assert (run / "models" / "agent_player_0.zip").is_file()
     assert list((run / "logs" / "agent_player_0").glob("progress.csv"))
     assert list((run / "logs" / "agent_player_0").glob("events.out.tfevents*"))
+    if method == "sbpr":  # p = λ = 0.5 of each iteration's steps, logged per iteration
+        steps = out["training"]["env_steps"]["player_0"] // 3
+        assert all(0.3 * steps < r["sbpr/injected_steps/player_0"] < 0.7 * steps for r in rows)
+    else:
+        assert not any(k.startswith("sbpr/") for k in rows[-1])
     if method != "baseline":
         assert (run / "models" / "adversary_player_1_vs_player_0.zip").is_file()
         assert rows[-1]["adversary/agreement/player_1_vs_player_0"] >= 0.0
