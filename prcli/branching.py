@@ -51,7 +51,8 @@ class BranchEngine:
         self.levels: list[dict[Node, int]] = [{} for _ in range(game.horizon + 1)]
         self._edges: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None] = [None] * (game.horizon + 1)
         self.values: list[np.ndarray] = []
-        self.traj: list[list[Node]] = []
+        self.traj: list[list[Node]] = []  # each episode's on-policy nodes
+        self.traj_rewards: list[list[tuple[float, ...]]] = []  # and the rewards of its on-policy steps
         self.forwards = 0  # batched actor calls
         self.transitions = 0  # game.transition calls
 
@@ -65,6 +66,7 @@ class BranchEngine:
         """Walk ``starts`` on policy; at level t add the branches ``requests[t] = [(episode, mode), ...]``."""
         cur = [self._insert((0, s, None, None if self.shared else e)) for e, s in enumerate(starts)]
         self.traj = [[] for _ in starts]
+        self.traj_rewards = [[] for _ in starts]
         for t in range(self.game.horizon):
             for e, node in enumerate(cur):
                 if node is not None:
@@ -75,7 +77,10 @@ class BranchEngine:
                     self._insert((t, on[1], mode, on[3]))
             if not self.levels[t]:
                 break
-            first = self._expand(t)
+            first, first_rewards = self._expand(t)
+            for e, node in enumerate(cur):
+                if node is not None:
+                    self.traj_rewards[e].append(first_rewards[self.levels[t][node]])
             cur = [None if n is None else first[self.levels[t][n]] for n in cur]
         self._backward()
 
@@ -102,8 +107,8 @@ class BranchEngine:
             self.forwards += 1
         return joint, learned
 
-    def _expand(self, t: int) -> list[Node | None]:
-        """Step every node of level ``t``; returns each node's first child (its on-policy successor)."""
+    def _expand(self, t: int) -> tuple[list[Node | None], list[tuple[float, ...]]]:
+        """Step every node of level ``t``; each node's first child (its on-policy successor) and its reward."""
         nodes = list(self.levels[t])
         joint, learned = self._actions(nodes)
         owners: list[int] = []
@@ -111,6 +116,7 @@ class BranchEngine:
         rewards: list[tuple[float, ...]] = []
         egos = np.full(len(nodes), -1)
         first: list[Node | None] = [None] * len(nodes)
+        first_rewards: list[tuple[float, ...]] = [()] * len(nodes)
         cache: dict[tuple[Hashable, tuple[int, ...]], tuple[Hashable, tuple[float, ...]]] = {}
         for q, node in enumerate(nodes):
             egos[q], branches = _branches(self.game, node[2], t, joint[q], learned.get(q))
@@ -122,13 +128,14 @@ class BranchEngine:
                     if self.shared:
                         cache[(node[1], act)] = got
                 child = self._insert((t + 1, got[0], mode, node[3]))
-                first[q] = child if b == 0 else first[q]
+                if b == 0:
+                    first[q], first_rewards[q] = child, got[1]
                 owners.append(q)
                 children.append(-1 if child is None else self.levels[t + 1][child])
                 rewards.append(got[1])
         n = self.game.num_agents
         self._edges[t] = (np.array(owners), np.array(children, dtype=int), np.array(rewards).reshape(-1, n), egos)
-        return first
+        return first, first_rewards
 
     def _backward(self) -> None:
         """Returns-to-go of every node; a search node takes its child worst for its ego (ties: first)."""

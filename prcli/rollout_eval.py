@@ -113,14 +113,19 @@ def episode_power(
     aggregate: Aggregate = "mean",
 ) -> tuple[list[Hashable], np.ndarray, np.ndarray, np.ndarray]:
     """One episode's states, rewards ``(T, N)``, return-to-go ``(T, N)`` and per-step power ``(T, N)``."""
-    states, joints, rewards = on_policy_trajectory(game, actors, rng, deterministic)
     n = game.num_agents
+    exact = game.deterministic_transitions and all(is_determinised(a, deterministic) for a in actors.values())
+    if exact:  # the engine walks the on-policy trajectory itself, with its branches: one walk, not two
+        engine, power = deviation_power(game, actors, [game.sample_initial(rng)], rng, aggregate=aggregate)
+        states = [node[1] for node in engine.traj[0]]
+        rewards = np.array(engine.traj_rewards[0], dtype=float).reshape(-1, n)
+    else:
+        states, joints, rewards = on_policy_trajectory(game, actors, rng, deterministic)
     if not states:
         return [], np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n))
     on_values = np.cumsum(rewards[::-1], axis=0)[::-1]  # return-to-go (undiscounted, as in Table 4)
-    if game.deterministic_transitions and all(is_determinised(a, deterministic) for a in actors.values()):
-        _, per_step = deviation_power(game, actors, [states[0]], rng, aggregate=aggregate)
-        return states, rewards, on_values, per_step[0, : len(states)]
+    if exact:
+        return states, rewards, on_values, power[0, : len(states)]
     branches = deviation_branches(game, states, joints, rng)
     returns = sampled_returns(game, actors, [s2 for *_, s2, _ in branches], rng, deterministic)
     bv = [(t, j, r + g) for (t, j, _, _, r), g in zip(branches, returns, strict=True)]
