@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
-from prcli.actors import Actor, ModelActor, observe
+from prcli.actors import Actor, ModelActor, UniformActor, observe
 from prcli.games import Game, load_game
 from prcli.networks import policy_kwargs
 from prcli.rollout_eval import on_policy_trajectory, power_from_branches, rollout_power
@@ -53,7 +53,7 @@ def naive_power(game: Game, actors: dict[int, Actor]) -> tuple[np.ndarray, np.nd
 def make_actors(game: Game, arch: str, seed: int) -> dict[int, Actor]:
     actors: dict[int, Actor] = {}
     for i in range(game.num_agents):
-        env = EgoVecEnv(game, i, 1, {j: _Uniform(game.num_actions(j)) for j in range(game.num_agents) if j != i})
+        env = EgoVecEnv(game, i, 1, {j: UniformActor(game.num_actions(j)) for j in range(game.num_agents) if j != i})
         model = PPO(
             "MlpPolicy",
             env,
@@ -65,14 +65,6 @@ def make_actors(game: Game, arch: str, seed: int) -> dict[int, Actor]:
         )
         actors[i] = ModelActor(model)
     return actors
-
-
-class _Uniform:
-    def __init__(self, n: int) -> None:
-        self.n = n
-
-    def probs(self, states, obs):  # type: ignore[no-untyped-def]
-        return np.full((len(states), self.n), 1.0 / self.n)
 
 
 def main() -> None:

@@ -11,18 +11,13 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from collections.abc import Hashable, Sequence
 
 import numpy as np
 
+from prcli.actors import UniformActor
 from prcli.games import load_game
 from prcli.wrappers import EgoVecEnv
 from prcli.wrappers.shaping import PenaltyRamp, ShapingReward, SumOfRewardHooks
-
-
-class _Uniform:
-    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
-        return np.full((len(states), 6), 1 / 6)
 
 
 def vector_step_ms(memoised: bool, steps: int) -> float:
@@ -31,7 +26,7 @@ def vector_step_ms(memoised: bool, steps: int) -> float:
     if not memoised:
         game._step = game._simulate  # type: ignore[attr-defined]
     hooks = SumOfRewardHooks([ShapingReward(game, 1.0, 10**6), PenaltyRamp(game, 10**5)])
-    env = EgoVecEnv(game, 0, 8, {1: _Uniform()}, reward_hook=hooks)
+    env = EgoVecEnv(game, 0, 8, {1: UniformActor(game.num_actions(1))}, reward_hook=hooks)
     env.reset()
     rng = np.random.default_rng(0)
     t = time.perf_counter()

@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
-from prcli.actors import Actor, ModelActor
+from prcli.actors import Actor, ModelActor, UniformActor
 from prcli.errors import PrcliError
 from prcli.games import Game, MarkovGame, load_game, random_markov_game
 from prcli.networks import policy_kwargs
@@ -43,18 +43,10 @@ def synthetic_game(n_states: int, horizon: int, seed: int) -> MarkovGame:
     return MarkovGame("synthetic_kitchen", g.agents, [KITCHEN_ACTIONS] * 2, g.states, P, g.R, g.initial, horizon)
 
 
-class _Uniform:
-    def __init__(self, n: int) -> None:
-        self.n = n
-
-    def probs(self, states, obs):  # type: ignore[no-untyped-def]
-        return np.full((len(states), self.n), 1.0 / self.n)
-
-
 def make_actors(game: Game, arch: str, seed: int) -> dict[int, Actor]:
     actors: dict[int, Actor] = {}
     for i in range(game.num_agents):
-        env = EgoVecEnv(game, i, 1, {j: _Uniform(game.num_actions(j)) for j in range(game.num_agents) if j != i})
+        env = EgoVecEnv(game, i, 1, {j: UniformActor(game.num_actions(j)) for j in range(game.num_agents) if j != i})
         kwargs = policy_kwargs(arch, [64, 64], env.observation_space)
         model = PPO("MlpPolicy", env, policy_kwargs=kwargs, seed=seed + i, device="cpu", n_steps=16, batch_size=16)
         actors[i] = ModelActor(model)

@@ -61,6 +61,18 @@ class GameDefaultActor:
         return np.stack([self.game.default_policy_probs(self.agent, s) for s in states])
 
 
+class UniformActor:
+    """Every action with equal probability (a random co-player; the benchmarks' zero-knowledge policy)."""
+
+    keep_stochastic = True
+
+    def __init__(self, n_actions: int) -> None:
+        self.n_actions = n_actions
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        return np.full((len(states), self.n_actions), 1.0 / self.n_actions)
+
+
 class FixedActionActor:
     """Always the same action (a scripted co-player, or Table 5's "interact oracle" adversary)."""
 
