@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shlex
 import sys
 from collections.abc import Callable
 from functools import wraps
@@ -500,7 +501,9 @@ def strategy_cmd(
             sys.stdout.write(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
     text = strategy_table(readings)
     if out is not None:
-        atomic_write_text(out, text)
+        command = shlex.join(["prcli", "strategy", str(path), "--out", str(out)])
+        header = f"# Strategies of the determinised chefs: {path}\n\nRegenerate with `{command}` (needs the runs' models).\n\n"
+        atomic_write_text(out, header + text)
     if not as_json:
         sys.stdout.write(text)  # markdown as is: a console would wrap the long rows
 

@@ -485,8 +485,10 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     assert json.loads(moved.stdout)["lambda"] == 0.0001 and (run / "eval_explosion_deterministic.json").is_file()
     bad = runner.invoke(app, ["eval", str(run), "--env", "attack_defense"])
     assert bad.exit_code == 2 and "other agents, actions or observations" in bad.stderr
-    result = runner.invoke(app, ["strategy", str(run)])
+    table = tmp_path / "strategies.md"
+    result = runner.invoke(app, ["strategy", str(run), "--out", str(table)])
     assert result.exit_code == 0, result.output
+    assert f"Regenerate with `prcli strategy {run} --out {table}`" in table.read_text()
     assert json.loads((run / "strategy.json").read_text())["strategy"] in {
         "none",
         "solo",
