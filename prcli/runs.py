@@ -72,7 +72,7 @@ def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
     return dict(enumerate(STRATEGIES[strategy](game)))
 
 
-def transfer_actors(cfg: TrainConfig, trained: Game, actors: dict[int, Actor], game: Game) -> tuple[Game, dict[int, Actor]]:
+def transfer_actors(cfg: TrainConfig, trained: Game, actors: dict[int, Actor], game: Game) -> dict[int, Actor]:
     """A run's policies acting in ``game`` (e.g. Close-Pot-Far-Pot chefs in the Explosion kitchen).
 
     The games must agree on agents, action counts and observation shapes; agents that did not learn
@@ -89,7 +89,7 @@ def transfer_actors(cfg: TrainConfig, trained: Game, actors: dict[int, Actor], g
     learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
     out: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     out.update({i: actors[i] for i in learners})
-    return game, out
+    return out
 
 
 def resolve_actors(
@@ -100,7 +100,8 @@ def resolve_actors(
     if run_dir is not None:
         cfg, game, actors = load_run_actors(run_dir)
         if env is not None and env != cfg.env:  # the run's policies in another game of the same shapes
-            game, actors = transfer_actors(cfg, game, actors, load_game(env))
+            target = load_game(env)
+            game, actors = target, transfer_actors(cfg, game, actors, target)
     elif env is not None:
         game = load_game(env)
         actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}

@@ -112,7 +112,7 @@ def _load_runs(
     for d in run_dirs:
         cfg, game, run_actors = load_run_actors(d)
         if target is not None and target.name != game.name:
-            game, run_actors = transfer_actors(cfg, game, run_actors, target)
+            game, run_actors = target, transfer_actors(cfg, game, run_actors, target)
         run_actors.update(parse_policy_overrides(game, policy))
         runs.append(RunPolicies(str(d), run_actors, load_adversaries(d, game) if adversaries else {}))
     return game, runs
