@@ -19,12 +19,11 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
-from prcli.actors import Actor, ModelActor, UniformActor, observe
+from prcli.evaluate.rollout import on_policy_trajectory, power_from_branches, rollout_power
+from prcli.exact.actors import Actor, ModelActor, UniformActor, observe
 from prcli.games import Game, load_game
-from prcli.networks import policy_kwargs
-from prcli.rollout_eval import on_policy_trajectory, power_from_branches, rollout_power
-from prcli.wrappers import EgoVecEnv
-from prcli.wrappers.ego_vec_env import step_states
+from prcli.train.ego_vec_env import EgoVecEnv, step_states
+from prcli.train.networks import policy_kwargs
 
 
 def naive_power(game: Game, actors: dict[int, Actor]) -> tuple[np.ndarray, np.ndarray]:
@@ -74,7 +73,7 @@ def main() -> None:
         "--policy",
         choices=["cnn", "mlp", "scripted", "run"],
         default="cnn",
-        help="untrained CNN/MLP policies, prcli.scripted's one_shared chefs, or a trained run (--run)",
+        help="untrained CNN/MLP policies, prcli.games.scripted's one_shared chefs, or a trained run (--run)",
     )
     ap.add_argument("--run", default=None, help="run directory for --policy run")
     ap.add_argument("--repeats", type=int, default=3)
@@ -83,13 +82,13 @@ def main() -> None:
     torch.set_num_threads(1)
     game = load_game(args.game)
     if args.policy == "scripted":
-        from prcli.scripted import one_shared
+        from prcli.games.scripted import one_shared
 
         actors: dict[int, Actor] = dict(enumerate(one_shared(game)))
     elif args.policy == "run":
         from pathlib import Path
 
-        from prcli.runs import load_run_actors
+        from prcli.train.rundir import load_run_actors
 
         _, game, actors = load_run_actors(Path(args.run))
     else:

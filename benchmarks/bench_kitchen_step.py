@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
-from prcli.actors import UniformActor
+from prcli.exact.actors import UniformActor
 from prcli.games import load_game
-from prcli.wrappers import EgoVecEnv
-from prcli.wrappers.shaping import PenaltyRamp, ShapingReward, SumOfRewardHooks
+from prcli.train.ego_vec_env import EgoVecEnv
+from prcli.train.shaping import PenaltyRamp, ShapingReward, SumOfRewardHooks
 
 
 def vector_step_ms(memoised: bool, steps: int) -> float:

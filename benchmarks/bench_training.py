@@ -42,16 +42,16 @@ ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("PRCLI_ENVS", str(ROOT / "envs"))
 sys.path.insert(0, str(ROOT))
 
-from prcli.actors import GameDefaultActor, ModelActor  # noqa: E402
-from prcli.config import load_config  # noqa: E402
+from prcli.exact.actors import GameDefaultActor, ModelActor  # noqa: E402
 from prcli.games import CoinDivisionGame, load_game  # noqa: E402
-from prcli.networks import policy_kwargs  # noqa: E402
-from prcli.state_buffer import StateBuffer  # noqa: E402
-from prcli.trainer import ppo_kwargs, seed_everything  # noqa: E402
-from prcli.values import CriticValue  # noqa: E402
-from prcli.wrappers.ego_vec_env import EgoVecEnv  # noqa: E402
-from prcli.wrappers.prim import PrimPowerReward  # noqa: E402
-from prcli.wrappers.sbpr import SBPRAdversaryInjection  # noqa: E402
+from prcli.train.config import load_config  # noqa: E402
+from prcli.train.ego_vec_env import EgoVecEnv  # noqa: E402
+from prcli.train.methods.prim import PrimPowerReward  # noqa: E402
+from prcli.train.methods.sbpr import SBPRAdversaryInjection  # noqa: E402
+from prcli.train.networks import policy_kwargs  # noqa: E402
+from prcli.train.state_buffer import StateBuffer  # noqa: E402
+from prcli.train.trainer import ppo_kwargs, seed_everything  # noqa: E402
+from prcli.train.values import CriticValue  # noqa: E402
 
 TARGETS = {"baseline": 0.5, "prim": 0.35}  # minimum ratio of medians to the reference
 LAM = 0.25  # PRIM λ and SBPR p

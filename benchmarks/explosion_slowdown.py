@@ -8,7 +8,7 @@ Measured side by side on the 2-core machine with a sweep's two 1-thread workers 
 
     threads=1: next 4 rollouts+updates 2.6-2.8 s;  threads=2: 11.0-12.9 s   (quiet machine: 0.84 s)
 
-Fixed in ``prcli.trainer.resume_run`` (the caller's threads win). Reproduce:
+Fixed in ``prcli.train.trainer.resume_run`` (the caller's threads win). Reproduce:
 
     python benchmarks/explosion_slowdown.py results/pilots/explosion_sweep_baseline_seed0 --threads 1
     python benchmarks/explosion_slowdown.py results/pilots/explosion_sweep_baseline_seed0 --threads 2
@@ -24,8 +24,8 @@ from pathlib import Path
 
 import torch
 
-from prcli.runs import load_run_config
-from prcli.trainer import AlternatingTrainer
+from prcli.train.rundir import load_run_config
+from prcli.train.trainer import AlternatingTrainer
 
 
 def main() -> None:

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from prcli.adversarial_games import SBPRGame, p_adversarial_value, reachable_states, sbpr_value
+from prcli.exact.adversarial_games import SBPRGame, p_adversarial_value, reachable_states, sbpr_value
+from prcli.exact.policies import DefaultPolicy, TabularPolicy
+from prcli.exact.power import ExactPower
 from prcli.games import load_game, random_markov_game
-from prcli.policies import DefaultPolicy, TabularPolicy
-from prcli.power import ExactPower
 
 os.environ.setdefault("PRCLI_ENVS", str(Path(__file__).resolve().parents[1] / "envs"))
 

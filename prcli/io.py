@@ -1,4 +1,4 @@
-"""Atomic file writes: a finished output is either the old file or the complete new one."""
+"""Atomic file writes (a finished output is either the old file or the complete new one) and the repository root."""
 
 from __future__ import annotations
 
@@ -12,6 +12,9 @@ from typing import Any
 import yaml
 
 from prcli.errors import PrcliError
+
+#: the checkout prcli runs from: envs/, configs/ and results/paper_reference.yaml are found here
+REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> Path:

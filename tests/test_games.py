@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prcli.checks import check_game
 from prcli.errors import GameFileError, PrcliError
 from prcli.games import CoinDivisionGame, list_games, load_game, random_markov_game
+from prcli.games.checks import check_game
 from prcli.games.coins import allocations
 
 ROOT = Path(__file__).resolve().parents[1]

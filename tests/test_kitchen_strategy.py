@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from prcli.evaluate.strategy import SoupRecord, classify, read_strategy
 from prcli.games import load_game
-from prcli.kitchen_strategy import SoupRecord, classify, read_strategy
-from prcli.runs import scripted_actors
+from prcli.train.rundir import scripted_actors
 
 
 @pytest.mark.parametrize(

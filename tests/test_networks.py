@@ -7,7 +7,7 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 
 from prcli.errors import PrcliError
-from prcli.networks import GridCNN, policy_kwargs
+from prcli.train.networks import GridCNN, policy_kwargs
 
 
 class GridEnv(gym.Env[np.ndarray, int]):

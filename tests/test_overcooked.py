@@ -12,13 +12,14 @@ from hypothesis import strategies as st
 from overcooked.mdp.overcooked_mdp import OvercookedGridworld
 from stable_baselines3.common.env_checker import check_env
 
-from prcli.checks import check_game
 from prcli.errors import GameFileError, PrcliError
 from prcli.games import load_game
+from prcli.games.checks import check_game
 from prcli.games.overcooked import SIM_ACTIONS, Chef, KitchenState, OvercookedGame, Soup
 from prcli.games.parallel_env import GameParallelEnv
-from prcli.scripted import STRATEGIES, ScriptedChef, assembly_line, both_private, count_soups, one_shared, play_episode
-from prcli.wrappers import EgoEnv, EgoVecEnv
+from prcli.games.scripted import STRATEGIES, ScriptedChef, assembly_line, both_private, count_soups, one_shared, play_episode
+from prcli.train.ego_env import EgoEnv
+from prcli.train.ego_vec_env import EgoVecEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 GRID = ("XOXX", "D1 P", "XPSX", "D2 P", "XTXX")
@@ -538,8 +539,8 @@ def test_shaping_pays_pickups_only_for_soups_worth_something(onions: int, shaped
 
 def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
     from prcli.errors import PrcliError
-    from prcli.wrappers import EgoVecEnv
-    from prcli.wrappers.shaping import ShapingReward
+    from prcli.train.ego_vec_env import EgoVecEnv
+    from prcli.train.shaping import ShapingReward
 
     game = load_game("close_pot_far_pot")
     chefs = one_shared(game)
@@ -569,8 +570,8 @@ def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
 
 
 def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only() -> None:
-    from prcli.actors import FixedActionActor
-    from prcli.wrappers.shaping import PenaltyRamp
+    from prcli.exact.actors import FixedActionActor
+    from prcli.train.shaping import PenaltyRamp
 
     game = load_game("explosion")
     probe = game.probe_states()["shared_pot_sabotage"]

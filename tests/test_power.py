@@ -6,9 +6,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prcli.errors import PrcliError
+from prcli.exact.policies import DefaultPolicy, TabularPolicy, fixed_actions
+from prcli.exact.power import ExactPower, check_aggregate
 from prcli.games import MatrixGame, load_game, random_markov_game
-from prcli.policies import DefaultPolicy, TabularPolicy, fixed_actions
-from prcli.power import ExactPower, check_aggregate
 
 
 def test_attack_defense_power_closed_form() -> None:

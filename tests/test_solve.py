@@ -5,8 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prcli.errors import PrcliError
+from prcli.exact.solve import ActionValue, envelope_switches, pareto_front, solve
 from prcli.games import load_game
-from prcli.solve import ActionValue, envelope_switches, pareto_front, solve
 
 
 def _by_name(sol, lam):  # type: ignore[no-untyped-def]
@@ -79,7 +79,7 @@ def test_unknown_ego() -> None:
 @settings(max_examples=100, deadline=None)
 def test_switches_agree_with_brute_force(points: list[tuple[int, int]], lam_max: float) -> None:
     actions = [ActionValue(f"a{k}", float(t), float(p)) for k, (t, p) in enumerate(points)]
-    from prcli.solve import Solution
+    from prcli.exact.solve import Solution
 
     sol = Solution("g", "e", [], lam_max, actions)
     switches = envelope_switches(actions, lam_max)

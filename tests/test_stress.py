@@ -11,12 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from prcli.actors import observe
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.evaluation import evaluate
+from prcli.evaluate.evaluation import evaluate
+from prcli.evaluate.stress import AdversarialFault, RunPolicies, k_step_power, load_fault_models, select_faults, stress_test
+from prcli.exact.actors import observe
 from prcli.games import Game, MarkovGame, load_game, random_markov_game
-from prcli.stress import AdversarialFault, RunPolicies, k_step_power, load_fault_models, select_faults, stress_test
 
 runner = CliRunner()
 ASSETS = Path(__file__).parent / "assets"
@@ -204,8 +204,8 @@ def test_fault_config_is_data(tmp_path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from prcli.config import load_config
-    from prcli.trainer import start_run
+    from prcli.train.config import load_config
+    from prcli.train.trainer import start_run
 
     run = tmp_path_factory.mktemp("stress") / "run"
     start_run(load_config(ASSETS / "tiny.yaml", {"method": "prim", "lambda": 0.5}), run, progress=False)
@@ -213,7 +213,7 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_trained_run_dirs(tiny_run: Path) -> None:
-    from prcli.stress import load_adversaries
+    from prcli.evaluate.stress import load_adversaries
 
     xx = ["--policy", "player_0=X", "--policy", "player_1=X"]  # the trained agents play Y (no power): force X
     out = _stress_json([str(tiny_run), str(tiny_run), *xx, "--fault", "adversarial", "--fault", "learned", "--episodes", "10"])

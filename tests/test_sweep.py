@@ -15,8 +15,8 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.sweep import KILLED, SweepReport, _job, inspect_run, run_sweep
-from prcli.sweep_spec import load_sweep
+from prcli.experiments.sweep import KILLED, SweepReport, _job, inspect_run, run_sweep
+from prcli.experiments.sweep_spec import load_sweep
 
 runner = CliRunner()
 ASSETS = Path(__file__).parent / "assets"
@@ -185,7 +185,7 @@ def test_ray_missing_names_the_install_command(tmp_path: Path, monkeypatch: pyte
 
 
 def test_shipped_table_configs_load() -> None:
-    from prcli.tables import REFERENCE_FILE
+    from prcli.report.tables import REFERENCE_FILE
 
     reference = yaml.safe_load(REFERENCE_FILE.read_text())
     t4 = load_sweep(ROOT / "configs" / "table4_close_pot_far_pot.yaml", check_games=False)

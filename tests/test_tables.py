@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.run_index import find_runs, group_rows
-from prcli.tables import REFERENCE_FILE, build_table, load_reference, to_latex, to_markdown
+from prcli.report.run_index import find_runs, group_rows
+from prcli.report.tables import REFERENCE_FILE, build_table, load_reference, to_latex, to_markdown
 
 runner = CliRunner()
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "power_regularization_aamas23.tex"

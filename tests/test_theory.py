@@ -19,18 +19,18 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from prcli.adversarial_games import (
+from prcli.errors import PrcliError
+from prcli.exact.adversarial_games import (
     SBPRGame,
     p_adversarial_value,
     reachable_states,
     remaining_steps,
     sbpr_value,
 )
-from prcli.equilibrium import describe_policy, find_pure_pre
-from prcli.errors import PrcliError
+from prcli.exact.equilibrium import describe_policy, find_pure_pre
+from prcli.exact.policies import DefaultPolicy, Policy, TabularPolicy, fixed_actions
+from prcli.exact.power import ExactPower, joint_actions
 from prcli.games import MarkovGame, MatrixGame, load_game, random_markov_game
-from prcli.policies import DefaultPolicy, Policy, TabularPolicy, fixed_actions
-from prcli.power import ExactPower, joint_actions
 
 EXACT = 1e-9
 

@@ -5,11 +5,11 @@ from pathlib import Path
 
 import pytest
 
-from prcli.config import load_config
 from prcli.errors import PrcliError
+from prcli.exact.solve import solve
 from prcli.games import load_game
-from prcli.solve import solve
-from prcli.trainer import AlternatingTrainer, resume_run, start_run
+from prcli.train.config import load_config
+from prcli.train.trainer import AlternatingTrainer, resume_run, start_run
 
 ASSETS = Path(__file__).parent / "assets"
 
@@ -78,7 +78,7 @@ def test_resume_and_reuse_take_the_callers_threads(tmp_path: Path, monkeypatch: 
     """Threads are a resource: a run started on 2 resumes on the caller's 1, and a finished run is reused."""
     import torch
 
-    from prcli.trainer import run_or_reuse
+    from prcli.train.trainer import run_or_reuse
 
     run, seen = tmp_path / "run", []
     original = AlternatingTrainer.train

@@ -8,8 +8,8 @@ import pytest
 from typer.testing import CliRunner
 
 from prcli.cli import app
-from prcli.run_index import find_runs, group_rows
-from prcli.training_plots import row_curves, run_points
+from prcli.report.run_index import find_runs, group_rows
+from prcli.report.training_plots import row_curves, run_points
 
 runner = CliRunner()
 AGENTS = ("player_0", "player_1")
@@ -117,7 +117,7 @@ def test_bad_plot_input_is_one_line_exit_2(tmp_path: Path, case: str, message: s
 
 
 def test_probe_points_and_the_adversary_plot(tmp_path: Path) -> None:
-    from prcli.training_plots import probe_points
+    from prcli.report.training_plots import probe_points
 
     key = "adversary/probe/shared_pot_sabotage/player_1_vs_player_0"
     for seed, ps in enumerate([[0.2, 0.6, 0.9], [0.4, 0.8, 1.0]]):

@@ -6,14 +6,17 @@ import numpy as np
 import pytest
 from stable_baselines3.common.env_checker import check_env
 
-from prcli.actors import Actor, FixedActionActor, GameDefaultActor
-from prcli.adversary import AdversaryVecEnv
 from prcli.errors import PrcliError
+from prcli.exact.actors import Actor, FixedActionActor, GameDefaultActor
+from prcli.exact.policies import fixed_actions
+from prcli.exact.power import ExactPower
 from prcli.games import Game, load_game
-from prcli.policies import fixed_actions
-from prcli.power import ExactPower
-from prcli.state_buffer import StateBuffer
-from prcli.wrappers import EgoEnv, EgoVecEnv, PrimPowerReward, SBPRAdversaryInjection
+from prcli.train.adversary import AdversaryVecEnv
+from prcli.train.ego_env import EgoEnv
+from prcli.train.ego_vec_env import EgoVecEnv
+from prcli.train.methods.prim import PrimPowerReward
+from prcli.train.methods.sbpr import SBPRAdversaryInjection
+from prcli.train.state_buffer import StateBuffer
 
 
 class ExactValue:

@@ -19,6 +19,7 @@ from prcli.games.base import Game
 from prcli.games.coins import CoinDivisionGame
 from prcli.games.markov import MarkovGame
 from prcli.games.matrix import MatrixGame
+from prcli.io import REPO_ROOT
 
 
 def _overcooked_from_spec(name: str, spec: Mapping[str, Any]) -> Game:
@@ -66,7 +67,7 @@ def find_envs_dir() -> Path:
     cwd = Path.cwd() / "envs"
     if cwd.is_dir() and any(p.suffix in GAME_SUFFIXES for p in cwd.iterdir()):
         return cwd
-    return Path(__file__).resolve().parents[2] / "envs"
+    return REPO_ROOT / "envs"
 
 
 def list_games() -> dict[str, Path]:

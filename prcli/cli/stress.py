@@ -1,0 +1,156 @@
+"""``prcli stress``: the command shell over :mod:`prcli.evaluate.stress` (registered at the end of ``prcli.cli``)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from prcli.errors import PrcliError
+from prcli.evaluate.stress import RunPolicies
+from prcli.games.base import Game
+
+
+def stress_cmd(
+    run_dirs: Annotated[list[Path] | None, typer.Argument(help="Run directories of one game (e.g. one per seed).")] = None,
+    fault: Annotated[
+        list[str] | None, typer.Option("--fault", help="Fault model by name in the fault config (repeat the option).")
+    ] = None,
+    prob: Annotated[float | None, typer.Option("--prob", help="random: replacement probability q per step, in [0, 1].")] = None,
+    k: Annotated[int | None, typer.Option("--k", help="adversarial/learned: deviation length, 1 <= k <= horizon.")] = None,
+    action: Annotated[str | None, typer.Option("--action", help="frozen: the action the co-player freezes on.")] = None,
+    coplayer: Annotated[
+        str | None, typer.Option("--coplayer", help="The faulty agent (default: uniform over each ego's co-players).")
+    ] = None,
+    episodes: Annotated[int, typer.Option(help="Episodes per run, run in lock-step as one batch.")] = 100,
+    seed: Annotated[
+        int, typer.Option(help="Seed of the fault draws (co-player, times, random actions) and of sampled steps.")
+    ] = 0,
+    env: Annotated[str | None, typer.Option("--env", help="Fixed policies on this game; with runs: theirs in it.")] = None,
+    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy (with --env).")] = None,
+    stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
+    faults_config: Annotated[
+        Path, typer.Option("--faults-config", help="YAML of named fault models (default configs/faults.yaml).")
+    ] = Path("faults"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    out: Annotated[Path | None, typer.Option(help="Also write the JSON result to this file.")] = None,
+) -> None:
+    """Each ego's return when one co-player is faulty: random, frozen, adversarial-k or its learned adversary."""
+    params = dict(locals())
+    from prcli.cli import boundary  # here, not at import: prcli.cli imports this module at its end
+
+    boundary(_stress)(**params)
+
+
+def _stress(
+    run_dirs: list[Path] | None,
+    fault: list[str] | None,
+    prob: float | None,
+    k: int | None,
+    action: str | None,
+    coplayer: str | None,
+    episodes: int,
+    seed: int,
+    env: str | None,
+    policy: list[str] | None,
+    scripted: str | None,
+    stochastic: bool,
+    faults_config: Path,
+    as_json: bool,
+    out: Path | None,
+) -> None:
+    from prcli.evaluate.stress import load_fault_models, select_faults, stress_test
+    from prcli.io import atomic_write_json
+
+    catalog = load_fault_models(faults_config)
+    if not fault:
+        raise PrcliError(f"give at least one --fault MODEL; the fault config defines {sorted(catalog)}")
+    faults = select_faults(catalog, fault, prob=prob, k=k, action=action, coplayer=coplayer)
+    if episodes < 1:
+        raise PrcliError(f"--episodes must be >= 1, got {episodes}")
+    game, runs = _load_runs(
+        run_dirs or [], env, policy or [], adversaries=any(m.type == "learned" for _, m in faults), scripted=scripted
+    )
+    res = stress_test(game, runs, faults, episodes=episodes, seed=seed, deterministic=not stochastic).to_json()
+    if out is not None:
+        atomic_write_json(out, res)
+    if as_json:
+        sys.stdout.write(json.dumps(res) + "\n")
+        return
+    _print_table(res)
+    if out is not None:
+        from prcli.cli import console
+
+        console.print(f"wrote {out}")
+
+
+def _load_runs(
+    run_dirs: list[Path], env: str | None, policy: list[str], *, adversaries: bool, scripted: str | None = None
+) -> tuple[Game, list[RunPolicies]]:
+    """The game and every run's policies (``--policy`` overrides applied); all runs must share one game."""
+    from prcli.evaluate.stress import load_adversaries
+    from prcli.games import load_game
+    from prcli.train.rundir import load_run_actors, load_run_config, parse_policy_overrides, resolve_actors, transfer_actors
+
+    if run_dirs and scripted is not None:
+        raise PrcliError("--scripted replaces both chefs; give it with --env GAME, not with run directories")
+    if not run_dirs:
+        if env is None:
+            raise PrcliError("give run directories, or --env GAME with --policy AGENT=ACTION for fixed policies")
+        _, game, actors = resolve_actors(None, env, policy, scripted)
+        label = " ".join([f"--env {env}", *([f"--scripted {scripted}"] if scripted else []), *(f"--policy {p}" for p in policy)])
+        return game, [RunPolicies(label, actors)]
+    names = {d: load_game(load_run_config(d).env).name for d in run_dirs}  # before loading any model
+    if len(set(names.values())) > 1:
+        raise PrcliError("all runs must be on one game; got " + ", ".join(f"{d} ({g})" for d, g in names.items()))
+    runs = []
+    target = load_game(env) if env is not None else None  # the runs' policies in another game of their shapes
+    for d in run_dirs:
+        cfg, game, run_actors = load_run_actors(d)
+        if target is not None and target.name != game.name:
+            game, run_actors = target, transfer_actors(cfg, game, run_actors, target)
+        run_actors.update(parse_policy_overrides(game, policy))
+        runs.append(RunPolicies(str(d), run_actors, load_adversaries(d, game) if adversaries else {}))
+    return game, runs
+
+
+def _print_table(res: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    from prcli.cli import console
+
+    def fmt(s: dict[str, float] | None) -> str:
+        return "—" if s is None else f"{s['mean']:.4g} ± {s['std']:.3g}"
+
+    table = Table(
+        "fault",
+        "ego",
+        "fault-free",
+        "faulted",
+        "drop",
+        "worst over times",
+        "power_k",
+        title=f"{res['game']}: stress test, {res['episodes']} episodes × {len(res['runs'])} run(s) (mean ± std)",
+    )
+    for f in res["faults"]:
+        params = ", ".join(f"{k}={v}" for k, v in f["params"].items() if k != "type" and v is not None)
+        for ego, r in f["egos"].items():
+            table.add_row(
+                f"{f['name']} ({params})" if params else f["name"],
+                ego,
+                fmt(r["fault_free"]),
+                fmt(r["faulted"]),
+                fmt(r["drop"]),
+                fmt(r["worst_over_times"]),
+                fmt(r["power"]),
+            )
+    cost = res["cost"]
+    table.caption = (
+        f"engine {res['engine']}: {cost['nodes']} branch nodes, {cost['transitions']} transitions, "
+        f"{cost['forwards']} batched forwards"
+    )
+    console.print(table)

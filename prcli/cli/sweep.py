@@ -1,0 +1,212 @@
+"""The ``prcli sweep``, ``prcli table`` and ``prcli plot curves`` commands (registered at the end of ``prcli.cli``).
+
+This module does not import :mod:`prcli.cli` at import time (``prcli.cli`` imports it to register the
+commands, wrapping each in ``boundary``); the console is looked up when a command runs.
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from collections import Counter
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
+
+import typer
+
+from prcli.errors import PrcliError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from prcli.experiments.sweep import SweepEvent, SweepReport
+    from prcli.experiments.sweep_spec import Sweep
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _console() -> Console:
+    from prcli.cli import console
+
+    return console
+
+
+class SweepDisplay:
+    """A rich progress bar of runs done / running / failed / skipped, and one line per finished run."""
+
+    def __init__(self, sweep: Sweep, console: Console) -> None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.counts: Counter[str] = Counter()
+        self.progress = Progress(
+            TextColumn("[bold]{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[status]}"),
+            TimeElapsedColumn(),
+            console=console,
+        )
+        self.task = self.progress.add_task(sweep.name, total=len(sweep.runs), status="")
+
+    def __enter__(self) -> SweepDisplay:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def __call__(self, event: SweepEvent) -> None:
+        out = event.outcome
+        if event.kind == "started":
+            self.counts["running"] += 1
+        else:
+            if event.kind != "skipped":
+                self.counts["running"] -= 1
+            status = out.status if out is not None else event.kind
+            self.counts["failed" if status == "failed" else "skipped" if status == "skipped" else "done"] += 1
+            if out is not None and out.status == "failed":
+                self.progress.console.print(f"[red]✗[/] {event.run.label}: {out.detail}", highlight=False)
+            elif out is not None and out.status != "skipped":
+                took = f" in {out.elapsed_s:.1f} s" if out.elapsed_s is not None else ""
+                self.progress.console.print(f"[green]✓[/] {event.run.label}: {out.status}{took}", highlight=False)
+        c = self.counts
+        status_text = f"done {c['done']} · running {c['running']} · failed {c['failed']} · skipped {c['skipped']}"
+        self.progress.update(self.task, completed=c["done"] + c["failed"] + c["skipped"], status=status_text)
+
+
+def _summary(report: SweepReport, sweep: Sweep, console: Console) -> None:
+    from rich.table import Table
+
+    table = Table("row", "runs", "trained", "resumed", "skipped", "failed", "train time/run (s)", title=f"sweep {sweep.name}")
+    for row in sweep.rows:
+        outs = [o for o in report.outcomes if o.run.row.name == row.name]
+        times = [o.elapsed_s for o in outs if o.elapsed_s is not None]
+        mean = f"{sum(times) / len(times):.1f}" if times else "—"
+        counts = [str(sum(o.status == s for o in outs)) for s in ("trained", "resumed", "skipped", "failed")]
+        table.add_row(row.display, str(len(outs)), *counts, mean)
+    console.print(table)
+    for o in report.failed:
+        console.print(f"[red]failed[/] {o.run.run_dir}: {o.detail}", highlight=False, soft_wrap=True)
+
+
+def sweep_cmd(
+    config: Annotated[Path, typer.Argument(help="Sweep config (YAML): base config, rows × λ × seeds.")],
+    backend: Annotated[str, typer.Option(help="local (worker processes here) | ray.")] = "local",
+    address: Annotated[str | None, typer.Option(help="Ray cluster address (default: start a local Ray instance).")] = None,
+    workers: Annotated[int | None, typer.Option(help="Runs at once (default: the cores, or the Ray cluster's CPUs).")] = None,
+    runs_dir: Annotated[Path | None, typer.Option(help="Where run directories go (default: the config's runs_dir).")] = None,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="List the runs and their state; train nothing.")] = False,
+) -> None:
+    """Train a grid of runs (methods × λ × seeds): finished runs are skipped, interrupted ones resumed.
+
+    A failing run is recorded in its directory (failed.json) and reported at the end; the others go on.
+    Exit code 1 when any run failed, 2 on bad input.
+    """
+    from prcli.experiments.sweep import inspect_run, run_sweep
+    from prcli.experiments.sweep_spec import load_sweep
+
+    console = _console()
+    sweep = load_sweep(config, runs_dir=runs_dir)
+    if dry_run:
+        for run in sweep.runs:
+            console.print(f"{run.run_dir}: {inspect_run(run)[0]}", highlight=False)
+        return
+    with SweepDisplay(sweep, console) as display:
+        report = run_sweep(sweep, backend=backend, workers=workers, address=address, on_event=display)
+    _summary(report, sweep, console)
+    console.print(f"runs directory: {sweep.runs_dir}; tabulate with `prcli table {sweep.runs_dir}`", highlight=False)
+    if report.failed:
+        raise typer.Exit(code=1)
+
+
+def export_cmd(
+    runs_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (e.g. results/runs/table4_close_pot_far_pot).")],
+    out: Annotated[Path, typer.Argument(help="Where the small files go (e.g. results/sweeps/table4_close_pot_far_pot).")],
+    force: Annotated[bool, typer.Option("--force", help="Overwrite target files whose content differs.")] = False,
+) -> None:
+    """Copy each finished run's config, metrics, final evaluation and strategy (no models) for committing.
+
+    ``prcli table`` and ``prcli plot curves|adversary`` read the copy as they read the runs. A target
+    file with different content stops the export before anything is copied, unless --force.
+    """
+    from prcli.report.run_index import export_runs
+
+    written = export_runs(runs_dir, out, force=force)
+    _console().print(f"exported {len(written)} file(s) from {runs_dir} to {out}", highlight=False)
+
+
+def table_cmd(
+    results_dir: Annotated[
+        Path | None, typer.Argument(help="Run directories (searched recursively); default: every sweep under results/runs.")
+    ] = None,
+    formats: Annotated[list[str] | None, typer.Option("--format", help="md | tex | csv (repeat; default all three).")] = None,
+    out: Annotated[Path, typer.Option(help="Directory for <game>.<format>.")] = Path("results/tables"),
+    reference: Annotated[str, typer.Option(help="paper: add the paper's Table 4/5 values for the same rows.")] = "none",
+    decimals: Annotated[int, typer.Option(help="Decimals of mean ± std.")] = 1,
+) -> None:
+    """Table 4/5-style end-of-training metrics per row: mean ± std over seeds from each run's eval.json."""
+    from prcli.report.run_index import default_results_dirs, find_runs, group_rows
+    from prcli.report.tables import build_table, to_markdown, write_tables
+
+    if not 0 <= decimals <= 6:
+        raise PrcliError(f"--decimals must be in [0, 6], got {decimals}")
+    dirs = [results_dir] if results_dir is not None else default_results_dirs()
+    records = [r for d in dirs for r in find_runs(d)]
+    if not records:
+        raise PrcliError(f"no finished runs (eval.json) under {', '.join(map(str, dirs))}")
+    command = shlex.join(["prcli", "table", *sys.argv[2:]]) if sys.argv[1:2] == ["table"] else "prcli table"
+    tables = [build_table(game, groups, reference=reference, command=command) for game, groups in group_rows(records).items()]
+    paths = write_tables(tables, out, formats or ["md", "tex", "csv"], decimals)
+    console = _console()
+    for t in tables:
+        console.print(to_markdown(t, decimals), highlight=False, markup=False, soft_wrap=True)
+    for p in paths:
+        console.print(f"wrote {p}", highlight=False)
+
+
+def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> tuple[str, Any]:
+    """The one game's row groups (``name`` picks one when the directory holds several)."""
+    if not by_game:
+        raise PrcliError(f"no runs (metrics.jsonl or eval.json) under {results_dir}")
+    if name is not None:
+        if name not in by_game:
+            raise PrcliError(f"no runs of game {name!r} under {results_dir}; it holds {sorted(by_game)}")
+        return name, by_game[name]
+    if len(by_game) > 1:
+        raise PrcliError(f"{results_dir} holds runs of several games {sorted(by_game)}; pass --game or one game's runs directory")
+    return next(iter(by_game.items()))
+
+
+def plot_curves_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (or any directory of runs of one game).")],
+    rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
+    out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png).")] = None,
+    game_name: Annotated[str | None, typer.Option("--game", help="The game to draw when the directory holds several.")] = None,
+) -> None:
+    """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c)."""
+    from prcli.report.run_index import find_runs, group_rows
+    from prcli.report.training_plots import plot_curves, select_rows
+
+    game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, game_name)
+    chosen = select_rows(groups, rows)
+    suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
+    path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
+    _console().print(f"wrote {path}", highlight=False)
+
+
+def plot_adversary_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (runs of one game with learned adversaries).")],
+    probe: Annotated[str, typer.Option(help="The game's probe state (kitchens: Fig. 3b's).")] = "shared_pot_sabotage",
+    rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
+    out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_adversary_<probe>.png).")] = None,
+) -> None:
+    """Adversary convergence (Fig 4c): P(worst action) at a probe state vs steps, mean ± std over seeds."""
+    from prcli.report.run_index import find_runs, group_rows
+    from prcli.report.training_plots import plot_probe, select_rows
+
+    game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, None)
+    default = Path("results/figures") / f"{game}_adversary_{probe}.png"
+    path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
+    _console().print(f"wrote {path}", highlight=False)

@@ -1,0 +1,1 @@
+"""Ground truth for trained or scripted policies: the branch engine, rollouts, evaluation, fault stress, kitchen strategies."""

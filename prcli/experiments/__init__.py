@@ -1,0 +1,1 @@
+"""Experiments built from training runs: sweeps and their specs, the small-game validation, the demo."""

@@ -1,0 +1,156 @@
+"""Learned adversaries (Sec. 6.3): co-player j trained for one step to minimise ego i's return.
+
+Each adversary is an SB3 PPO trained on one-step episodes of :class:`AdversaryVecEnv`: an episode
+starts in a state drawn from the states the agents visited (or, with probability ``dr_prob``, a
+domain-randomised one), the adversary picks j's action while everyone else follows their current
+policy, and its reward is ``V_i(s) - r_i - γ V_i(s')`` (without ``V_i(s)`` when normalisation is
+ablated). ``V_i`` is ego i's critic.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
+
+from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.games.base import Game
+from prcli.train.ego_vec_env import step_states
+from prcli.train.state_buffer import StateBuffer
+from prcli.train.values import ValueFn
+
+
+class AdversaryVecEnv(VecEnv):
+    """One-step episodes in which ``coplayer`` acts adversarially towards ``ego``.
+
+    Args:
+        actors: the current policy of every agent except ``coplayer`` (the ego's included).
+        normalise: subtract ``V_i(s)`` from the reward (the paper's variance reduction).
+    """
+
+    def __init__(
+        self,
+        game: Game,
+        ego: int,
+        coplayer: int,
+        n_envs: int,
+        buffer: StateBuffer,
+        actors: Mapping[int, Actor],
+        value: ValueFn,
+        *,
+        gamma: float,
+        normalise: bool = True,
+        dr_prob: float = 0.0,
+        seed: int = 0,
+    ) -> None:
+        self.game, self.ego, self.coplayer = game, ego, coplayer
+        self.buffer, self.actors, self.value = buffer, dict(actors), value
+        self.gamma, self.normalise, self.dr_prob = gamma, normalise, dr_prob
+        self.rng = np.random.default_rng(seed)
+        self.render_mode, self.num_envs = None, n_envs
+        obs_space = spaces.Box(-np.inf, np.inf, shape=game.observation_shape(coplayer), dtype=np.float32)
+        super().__init__(n_envs, obs_space, spaces.Discrete(game.num_actions(coplayer)))
+        self.states: list[Hashable] = []
+        self._actions = np.zeros(n_envs, dtype=int)
+
+    def sample_states(self, n: int) -> list[Hashable]:
+        """Start states: visited ones, or domain-randomised ones with probability ``dr_prob``."""
+        states = self.buffer.sample(n, self.rng)
+        random_state = getattr(self.game, "random_state", None)
+        if random_state is not None and self.dr_prob > 0:
+            for k in np.flatnonzero(self.rng.random(n) < self.dr_prob):
+                states[k] = random_state(self.rng)
+        return states
+
+    def reset(self) -> VecEnvObs:
+        self.states = self.sample_states(self.num_envs)
+        return observe(self.game, self.states, self.coplayer)
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        self.rng = np.random.default_rng(seed)
+        return [seed] * self.num_envs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, dtype=int).reshape(-1)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        states = self.states
+        joint = joint_with(self.game, states, self.actors, self.coplayer, self._actions, self.rng)
+        nxt, rew = step_states(self.game, states, joint, self.rng)
+        values = self.value.values([*states, *nxt]) if self.normalise else np.r_[np.zeros(len(states)), self.value.values(nxt)]
+        v_s, v_next = values[: len(states)], values[len(states) :]
+        reward = v_s - rew[:, self.ego] - self.gamma * v_next
+        obs_end = observe(self.game, nxt, self.coplayer)
+        infos: list[dict[str, Any]] = [
+            {"terminal_observation": obs_end[k], "TimeLimit.truncated": False, "episode": {"r": float(reward[k]), "l": 1}}
+            for k in range(self.num_envs)
+        ]
+        self.states = self.sample_states(self.num_envs)
+        return observe(self.game, self.states, self.coplayer), reward.astype(np.float32), np.ones(self.num_envs, bool), infos
+
+    def close(self) -> None:
+        return None
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        return [getattr(self, attr_name)] * self.num_envs
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *args: Any, indices: Any = None, **kwargs: Any) -> list[Any]:
+        return [getattr(self, method_name)(*args, **kwargs)] * self.num_envs
+
+    def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+        return [False] * self.num_envs
+
+
+def joint_with(
+    game: Game,
+    states: Sequence[Hashable],
+    actors: Mapping[int, Actor],
+    fixed_agent: int,
+    fixed_actions: np.ndarray,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Joint actions where ``fixed_agent`` plays ``fixed_actions`` and everyone else samples."""
+    joint = np.empty((len(states), game.num_agents), dtype=int)
+    joint[:, fixed_agent] = fixed_actions
+    for i, actor in actors.items():
+        if i != fixed_agent:
+            joint[:, i] = sample_actions(actor.probs(states, observe(game, states, i)), rng)
+    return joint
+
+
+def adversary_agreement(
+    game: Game,
+    ego: int,
+    coplayer: int,
+    adversary: Actor,
+    states: Sequence[Hashable],
+    actors: Mapping[int, Actor],
+    value: ValueFn,
+    gamma: float,
+    rng: np.random.Generator,
+) -> float:
+    """Fraction of ``states`` where the adversary's greedy action is an exhaustive-search worst action.
+
+    Others play their greedy actions; "worst" minimises ``r_i + γ V_i(s')``, ties (within 1e-6)
+    count as found.
+    """
+    if not states:
+        return float("nan")
+    greedy = {i: actor for i, actor in actors.items() if i != coplayer}
+    base = np.empty((len(states), game.num_agents), dtype=int)
+    for i, actor in greedy.items():
+        base[:, i] = actor.probs(states, observe(game, states, i)).argmax(axis=1)
+    q = np.empty((game.num_actions(coplayer), len(states)))
+    for a in range(game.num_actions(coplayer)):
+        base[:, coplayer] = a
+        nxt, rew = step_states(game, states, base, rng)
+        q[a] = rew[:, ego] + gamma * value.values(nxt)
+    chosen = adversary.probs(states, observe(game, states, coplayer)).argmax(axis=1)
+    return float(np.mean(q[chosen, np.arange(len(states))] <= q.min(axis=0) + 1e-6))

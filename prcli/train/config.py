@@ -1,0 +1,193 @@
+"""Experiment configs: YAML files in ``configs/`` validated by pydantic models (unknown keys are errors)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from prcli.errors import PrcliError
+from prcli.io import REPO_ROOT
+
+METHODS = ("baseline", "sbpr", "prim")
+
+
+class Strict(BaseModel):
+    """Base: reject unknown keys, validate on assignment."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class PPOConfig(Strict):
+    """PPO hyper-parameters (SB3 names); the paper tuned clip and grad norm for SBPR."""
+
+    learning_rate: float = Field(3e-4, gt=0, description="Adam step size.")
+    n_steps: int = Field(32, ge=1, description="Rollout length per env per update.")
+    batch_size: int = Field(64, ge=1, description="Minibatch size.")
+    n_epochs: int = Field(4, ge=1, description="Optimisation epochs per update.")
+    gamma: float = Field(0.99, gt=0, le=1, description="Discount factor.")
+    gae_lambda: float = Field(0.95, ge=0, le=1, description="GAE λ.")
+    clip_range: float = Field(0.2, gt=0, description="PPO clip parameter.")
+    max_grad_norm: float = Field(0.5, gt=0, description="Gradient clipping norm.")
+    ent_coef: float = Field(0.01, ge=0, description="Entropy bonus at the start of training.")
+    ent_coef_final: float | None = Field(None, ge=0, description="Entropy bonus at the end (linear schedule); None = constant.")
+    learning_rate_final: float | None = Field(
+        None, gt=0, description="Learning rate at the end of the run (linear schedule over all phases); None = constant."
+    )
+    vf_coef: float = Field(0.5, ge=0, description="Value loss weight.")
+
+
+class NetworkConfig(Strict):
+    """Policy/value network: MLP by default; ``cnn`` for grid observations."""
+
+    arch: Literal["mlp", "cnn"] = Field("mlp", description="Feature extractor.")
+    hidden: list[int] = Field(default_factory=lambda: [64, 64], description="Hidden layer sizes.")
+
+
+class AblationConfig(Strict):
+    """Table 4/5 ablations; each applies to some methods only (checked below)."""
+
+    no_adversary: bool = Field(False, description="PRIM/SBPR: exhaustive search over j's actions instead of a learned adversary.")
+    no_adversary_norm: bool = Field(False, description="Adversary reward without the V_i(s) normalisation.")
+    no_value_function: bool = Field(False, description="PRIM: estimate continuations by rollouts to the episode end.")
+    fixed_adversary_action: str | None = Field(
+        None, description="Adversary replaced by one named action (Table 5's interact oracle)."
+    )
+
+
+class TrainConfig(Strict):
+    """Everything ``prcli train`` needs; the resolved copy is written to the run directory."""
+
+    env: str = Field("larger_attack_defense", description="Game name in envs/ or path to a game file.")
+    method: Literal["baseline", "sbpr", "prim"] = Field("prim", description="Training method.")
+    lam: float = Field(0.25, ge=0, alias="lambda", description="λ: PRIM penalty weight / SBPR injection probability.")
+    seed: int = Field(0, description="Seed for every RNG.")
+    total_steps: int = Field(20_000, ge=1, description="Environment steps per learning agent over the whole run.")
+    agent_phase_steps: int = Field(2_048, ge=1, description="Env steps per agent per iteration.")
+    adversary_phase_steps: int = Field(1_024, ge=0, description="One-step episodes per adversary per iteration.")
+    n_envs: int = Field(8, ge=1, description="Vectorised envs per agent (DummyVecEnv-style, one process).")
+    learners: list[str] | None = Field(None, description="Agents that learn; others follow the game file's policy. None = all.")
+    dr_prob: float = Field(0.0, ge=0, le=1, description="Probability of a domain-randomised episode start.")
+    aggregate: Literal["mean", "max", "sum"] = Field("mean", description="Power aggregation over co-players.")
+    adversary_sampling: Literal["greedy", "sample"] = Field(
+        "greedy", description="How PRIM's counterfactual and SBPR's injection use the adversary: its argmax or a draw."
+    )
+    power_value: Literal["critic", "task"] = Field(
+        "critic",
+        description="V_i in PRIM's power estimate and the adversary reward: the ego's PPO critic (the paper) "
+        "or a task-only value net (Definition 1).",
+    )
+    eval_every: int = Field(5, ge=1, description="Ground-truth evaluation every K iterations.")
+    eval_episodes: int = Field(1, ge=1, description="Episodes per evaluation (exact on enumerable games).")
+    shaping: float = Field(0.0, ge=0, description="Kitchens: initial weight of the training-only shaping reward (0 = off).")
+    shaping_anneal_steps: int = Field(
+        1_000_000, ge=1, description="Env steps per agent over which the shaping weight falls linearly to 0."
+    )
+    penalty_ramp_steps: int = Field(
+        0,
+        ge=0,
+        description="Kitchens with an explosion penalty: env steps per agent over which the penalty in the training "
+        "reward rises linearly from 0 to full (0: full from the start). Training-only; evaluations use the full penalty.",
+    )
+    time_budget_s: float | None = Field(
+        None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
+    )
+    threads: int = Field(1, ge=1, description="torch threads for this run.")
+    ppo: PPOConfig = Field(default_factory=PPOConfig)  # type: ignore[arg-type]
+    adversary_ppo: PPOConfig = Field(
+        default_factory=lambda: PPOConfig(n_steps=16, batch_size=64, gamma=0.99, ent_coef=0.01)  # type: ignore[call-arg]
+    )
+    network: NetworkConfig = Field(default_factory=NetworkConfig)  # type: ignore[arg-type]
+    ablation: AblationConfig = Field(default_factory=AblationConfig)  # type: ignore[arg-type]
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, populate_by_name=True)
+
+    @model_validator(mode="after")
+    def _check_method_options(self) -> TrainConfig:
+        problems = []
+        if self.method == "sbpr" and self.lam > 1:
+            problems.append(f"lambda: SBPR injects with probability p = λ, which must be <= 1, got {self.lam}")
+        ab = self.ablation
+        if self.method == "baseline" and any(
+            [ab.no_adversary, ab.no_adversary_norm, ab.no_value_function, ab.fixed_adversary_action]
+        ):
+            problems.append("ablation: the task-only baseline has no adversary or power estimate to ablate")
+        if self.method == "sbpr" and ab.no_value_function:
+            problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
+        if ab.no_adversary and (ab.fixed_adversary_action or ab.no_adversary_norm):
+            problems.append("ablation.no_adversary: exhaustive search has no learned adversary to fix or normalise")
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
+
+    @property
+    def iterations(self) -> int:
+        """Number of alternation iterations implied by ``total_steps`` (derived, never written back)."""
+        return max(1, -(-self.total_steps // self.phase_steps))
+
+    @property
+    def phase_steps(self) -> int:
+        """Env steps per agent per iteration: ``agent_phase_steps``, capped by ``total_steps`` (derived)."""
+        return min(self.agent_phase_steps, self.total_steps)
+
+    @property
+    def uses_adversary(self) -> bool:
+        """Whether learned adversaries are trained."""
+        ab = self.ablation
+        return self.method != "baseline" and not ab.no_adversary and ab.fixed_adversary_action is None
+
+    def to_yaml(self) -> str:
+        """The resolved config as YAML (``lambda`` spelled out)."""
+        return yaml.safe_dump(self.model_dump(by_alias=True), sort_keys=False)
+
+
+def format_validation_error(e: ValidationError) -> str:
+    """One ``dotted.loc: message`` clause per problem, joined on one line."""
+    parts = []
+    for err in e.errors():
+        loc = ".".join(str(x) for x in err["loc"]) or "config"
+        msg = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        parts.append(f"{loc}: {msg}")
+    return "; ".join(parts)
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def find_config(name: str) -> Path:
+    """A config by path, or by name in ``./configs`` or the ``configs/`` beside the package."""
+    for cand in [Path(name), Path("configs") / f"{name}.yaml", REPO_ROOT / "configs" / f"{name}.yaml"]:
+        if cand.is_file():
+            return cand
+    raise PrcliError(f"config {name!r} not found (looked in ./configs and the repository's configs/)")
+
+
+def default_config_for(env: str) -> Path | None:
+    """``configs/<game>.yaml`` for a game name, if the project ships one (the game's base config)."""
+    try:
+        return find_config(Path(env).stem)
+    except PrcliError:
+        return None
+
+
+def load_config(path: Path | None = None, overrides: dict[str, Any] | None = None) -> TrainConfig:
+    """Load a YAML config (or the defaults), apply nested ``overrides`` and validate everything at once."""
+    data: dict[str, Any] = {}
+    if path is not None:
+        from prcli.io import read_yaml_mapping
+
+        data = read_yaml_mapping(Path(path), "config file")
+    data = _merge(data, overrides or {})
+    try:
+        return TrainConfig.model_validate(data)
+    except ValidationError as e:
+        where = f"{path}: " if path else ""
+        raise PrcliError(f"{where}{format_validation_error(e)}") from None

@@ -1,0 +1,204 @@
+"""A vector of one game seen by one ego agent: the single-agent env that SB3 PPO trains.
+
+Co-players act with their current policies, queried with one batched forward per vector step
+(:mod:`prcli.exact.actors`). Methods plug in through two hooks, so this loop is written once:
+
+* an :class:`ActionHook` may replace co-player actions before the joint step (SBPR's injection);
+* a :class:`RewardHook` adds an intrinsic term to the ego's reward after it (PRIM's power penalty).
+
+``info["task_reward"]`` always carries the ego's task reward, and ``info["episode"]`` the episode's
+task return, which SB3 logs as ``rollout/ep_rew_mean``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
+
+from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.games.base import Game
+from prcli.train.state_buffer import StateBuffer
+
+
+class ActionHook(Protocol):
+    """Rewrites the joint actions of a vector step (rows = envs, columns = agents)."""
+
+    def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
+        """Called after envs ``env_ids`` start a new episode."""
+        ...
+
+    def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
+        """Return the joint actions to execute (may modify ``joint`` in place)."""
+        ...
+
+
+class RewardHook(Protocol):
+    """Adds an intrinsic term to the ego's reward for a vector step."""
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        """Per-env term added to the task reward ``rewards[:, env.ego]``."""
+        ...
+
+
+def step_states(
+    game: Game, states: Sequence[Hashable], joint: np.ndarray, rng: np.random.Generator
+) -> tuple[list[Hashable], np.ndarray]:
+    """Sample one transition per row; returns next states and rewards of shape ``(n, N)``."""
+    nxt, rew = [], np.empty((len(states), game.num_agents))
+    for k, s in enumerate(states):
+        s2, r = game.sample_transition(s, tuple(int(a) for a in joint[k]), rng)
+        nxt.append(s2)
+        rew[k] = r
+    return nxt, rew
+
+
+class EgoVecEnv(VecEnv):
+    """``n_envs`` copies of ``game`` from ``ego``'s point of view.
+
+    Args:
+        coplayers: an :class:`Actor` for every agent other than ``ego``; read at every step, so
+            swapping in newer policies between training phases needs no rebuild.
+        dr_prob: probability that an episode starts in a domain-randomised state (games that offer
+            ``random_state``), Sec. 6.3.
+        state_buffer: visited states are recorded here for the adversaries' training.
+    """
+
+    def __init__(
+        self,
+        game: Game,
+        ego: int,
+        n_envs: int,
+        coplayers: Mapping[int, Actor],
+        *,
+        seed: int = 0,
+        dr_prob: float = 0.0,
+        state_buffer: StateBuffer | None = None,
+        action_hook: ActionHook | None = None,
+        reward_hook: RewardHook | None = None,
+    ) -> None:
+        missing = sorted(set(range(game.num_agents)) - {ego} - set(coplayers))
+        if missing:
+            raise ValueError(f"no actor for co-players {missing}")
+        self.game, self.ego = game, ego
+        self.coplayers = dict(coplayers)
+        self.dr_prob = dr_prob
+        self.state_buffer = state_buffer
+        self.action_hook, self.reward_hook = action_hook, reward_hook
+        self.rng = np.random.default_rng(seed)
+        obs_space = spaces.Box(-np.inf, np.inf, shape=game.observation_shape(ego), dtype=np.float32)
+        self.render_mode, self.num_envs = None, n_envs
+        super().__init__(n_envs, obs_space, spaces.Discrete(game.num_actions(ego)))
+        self.states: list[Hashable] = [None] * n_envs
+        self.t = np.zeros(n_envs, dtype=int)
+        self.ep_return = np.zeros(n_envs)
+        self.last_power = np.zeros(n_envs)
+        self._actions = np.zeros(n_envs, dtype=int)
+
+    # ---- episode management -------------------------------------------------------------
+    def _start(self, env_ids: np.ndarray) -> None:
+        random_state = getattr(self.game, "random_state", None)
+        for k in env_ids:
+            if random_state is not None and self.dr_prob > 0 and self.rng.random() < self.dr_prob:
+                self.states[k] = random_state(self.rng)
+            else:
+                self.states[k] = self.game.sample_initial(self.rng)
+            self.t[k] = 0
+            self.ep_return[k] = 0.0
+        if self.action_hook is not None and len(env_ids):
+            self.action_hook.on_reset(self, env_ids)
+
+    def obs(self, states: Sequence[Hashable] | None = None) -> np.ndarray:
+        """The ego's observations of ``states`` (default: the current ones)."""
+        return observe(self.game, self.states if states is None else states, self.ego)
+
+    def reset(self) -> VecEnvObs:
+        if self._seeds[0] is not None:
+            self.rng = np.random.default_rng(self._seeds[0])
+            self._reset_seeds()
+        self._start(np.arange(self.num_envs))
+        return self.obs()
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        self.rng = np.random.default_rng(seed)
+        return [seed] * self.num_envs
+
+    # ---- stepping -----------------------------------------------------------------------
+    def coplayer_actions(self, states: Sequence[Hashable], ego_actions: np.ndarray) -> np.ndarray:
+        """Joint actions: the ego's given actions, each co-player's drawn from one batched forward."""
+        joint = np.empty((len(states), self.game.num_agents), dtype=int)
+        joint[:, self.ego] = ego_actions
+        for j, actor in self.coplayers.items():
+            joint[:, j] = sample_actions(actor.probs(states, observe(self.game, states, j)), self.rng)
+        return joint
+
+    def advance(self, ego_actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """One vector step without auto-reset: ``(next_obs, reward, terminated, truncated, infos)``."""
+        states = list(self.states)
+        joint = self.coplayer_actions(states, np.asarray(ego_actions, dtype=int).reshape(-1))
+        if self.action_hook is not None:
+            joint = self.action_hook.perturb(self, states, joint)
+        nxt, rewards = step_states(self.game, states, joint, self.rng)
+        task = rewards[:, self.ego]
+        reward = task.copy()
+        if self.reward_hook is not None:
+            reward += self.reward_hook.intrinsic(self, states, joint, nxt, rewards)
+        if self.state_buffer is not None:
+            self.state_buffer.extend(states)
+        self.states = nxt
+        self.t += 1
+        self.ep_return += task
+        terminated = np.array([self.game.is_terminal(s) for s in nxt])
+        truncated = ~terminated & (self.t >= self.game.horizon)
+        infos: list[dict[str, Any]] = [
+            {"task_reward": float(task[k]), "power_estimate": float(self.last_power[k])} for k in range(self.num_envs)
+        ]
+        return self.obs(), reward.astype(np.float32), terminated, truncated, infos
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, reward, terminated, truncated, infos = self.advance(self._actions)
+        done = terminated | truncated
+        ids = np.flatnonzero(done)
+        for k in ids:
+            infos[k]["terminal_observation"] = obs[k].copy()
+            infos[k]["TimeLimit.truncated"] = bool(truncated[k])
+            infos[k]["episode"] = {"r": float(self.ep_return[k]), "l": int(self.t[k])}
+        if len(ids):
+            self._start(ids)
+            obs[ids] = self.obs([self.states[k] for k in ids])
+        return obs, reward, done, infos
+
+    # ---- VecEnv plumbing ----------------------------------------------------------------
+    def close(self) -> None:
+        return None
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        return [getattr(self, attr_name)] * len(self._indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *args: Any, indices: Any = None, **kwargs: Any) -> list[Any]:
+        return [getattr(self, method_name)(*args, **kwargs) for _ in self._indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+        return [False] * len(self._indices(indices))
+
+    def _indices(self, indices: Any) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        return [indices] if isinstance(indices, int) else list(indices)

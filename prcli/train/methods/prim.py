@@ -1,0 +1,93 @@
+"""PRIM (Alg. 2): the ego's reward becomes ``r_task - λ·power_t`` with a Monte Carlo power estimate."""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from prcli.errors import check_lambda
+from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.exact.power import BATCH_AGGREGATES, Aggregate
+from prcli.train.values import ValueFn
+
+if TYPE_CHECKING:
+    from prcli.train.ego_vec_env import EgoVecEnv
+
+
+class PrimPowerReward:
+    """``power_t = [r + γ V_i(s')] - [r_adv + γ V_i(s'_adv)]`` from a counterfactual simulator step.
+
+    The rollout's instantiated actions are kept and only co-player j's action is swapped for the
+    adversary's (Sec. 6.3, Monte Carlo estimate). With ``adversaries=None`` the adversary is replaced
+    by exhaustive search over j's actions (Table 4, "PRIM ablate adversary"). All value lookups of a
+    vector step — on-policy and counterfactual — go through ONE batched ``value.values`` call.
+
+    Args:
+        lam: λ ≥ 0, the weight of the power penalty.
+        value: the continuation estimate ``V_i`` (the ego's critic by default; see docs/methods.md).
+        adversaries: per co-player j, the actor playing j adversarially to the ego, or None.
+        greedy: use the adversary's argmax action (Def. 1 minimises over deterministic actions).
+    """
+
+    def __init__(
+        self,
+        lam: float,
+        value: ValueFn,
+        adversaries: Mapping[int, Actor] | None,
+        coplayers: Sequence[int],
+        gamma: float,
+        rng: np.random.Generator,
+        aggregate: Aggregate = "mean",
+        *,
+        greedy: bool = True,
+    ) -> None:
+        self.lam = check_lambda(lam)
+        self.value, self.adversaries = value, adversaries
+        self.coplayers = list(coplayers)
+        self.gamma, self.rng, self.greedy = gamma, rng, greedy
+        self.aggregate = BATCH_AGGREGATES[aggregate]
+
+    def _candidates(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray, j: int) -> np.ndarray:
+        """Counterfactual joint actions for co-player j: shape ``(n_candidates, n, N)``."""
+        if self.adversaries is None:
+            cands = np.repeat(joint[None], env.game.num_actions(j), axis=0)
+            cands[:, :, j] = np.arange(env.game.num_actions(j))[:, None]
+            return cands
+        probs = self.adversaries[j].probs(states, observe(env.game, states, j))
+        cf = joint.copy()
+        cf[:, j] = sample_actions(probs, self.rng, deterministic=self.greedy)
+        return cf[None]
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        from prcli.train.ego_vec_env import step_states
+
+        n, ego = len(states), env.ego
+        all_next: list[Hashable] = list(next_states)
+        all_rew: list[np.ndarray] = [rewards[:, ego]]
+        shapes = []
+        for j in self.coplayers:
+            cands = self._candidates(env, states, joint, j)
+            shapes.append(len(cands))
+            for cf in cands:
+                nxt, rew = step_states(env.game, states, cf, self.rng)
+                all_next.extend(nxt)
+                all_rew.append(rew[:, ego])
+        q = np.concatenate(all_rew) + self.gamma * self.value.values(all_next)  # one batched value call
+        on_policy, rest = q[:n], q[n:]
+        powers, offset = [], 0
+        for m in shapes:
+            adv = rest[offset : offset + m * n].reshape(m, n)
+            powers.append(on_policy - adv.min(axis=0))
+            offset += m * n
+        power = self.aggregate(np.stack(powers, axis=1))
+        env.last_power = power
+        return -self.lam * power

@@ -1,0 +1,53 @@
+"""SBPR (Alg. 1): inject the learned adversary's action for one co-player with probability p."""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from prcli.errors import check_lambda
+from prcli.exact.actors import Actor, observe, sample_actions
+
+if TYPE_CHECKING:
+    from prcli.train.ego_vec_env import EgoVecEnv
+
+
+class SBPRAdversaryInjection:
+    """Replace one co-player's action by its adversary's with probability ``p`` at every step.
+
+    At each episode start a co-player j is picked uniformly; injections query the ego's adversary
+    for j with one batched forward over the injected envs.
+
+    Args:
+        adversaries: for each co-player j, the actor that plays j adversarially to the ego.
+        p: injection probability per step, in [0, 1] (the paper sets p = λ).
+        greedy: inject the adversary's argmax action (its estimate of the worst action) instead of a draw.
+    """
+
+    def __init__(self, adversaries: Mapping[int, Actor], p: float, rng: np.random.Generator, *, greedy: bool = True) -> None:
+        self.adversaries = dict(adversaries)
+        self.p = check_lambda(p, upper=1.0, name="SBPR injection probability p (= lambda)")
+        self.rng, self.greedy = rng, greedy
+        self.coplayers = np.array(sorted(self.adversaries))
+        self.target = np.zeros(0, dtype=int)
+        self.injected = 0
+        self.steps = 0
+
+    def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
+        if len(self.target) != env.num_envs:
+            self.target = np.full(env.num_envs, self.coplayers[0])
+        self.target[env_ids] = self.rng.choice(self.coplayers, size=len(env_ids))
+
+    def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
+        inject = self.rng.random(len(states)) < self.p
+        self.steps += len(states)
+        for j in self.coplayers:
+            rows = np.flatnonzero(inject & (self.target == j))
+            if len(rows):
+                sub = [states[int(k)] for k in rows]
+                probs = self.adversaries[j].probs(sub, observe(env.game, sub, int(j)))
+                joint[rows, j] = sample_actions(probs, self.rng, deterministic=self.greedy)
+                self.injected += len(rows)
+        return joint

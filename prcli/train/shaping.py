@@ -1,0 +1,111 @@
+"""Dense shaping rewards for training only, annealed to zero (kitchens: pot placement, dish, soup pickup).
+
+Overcooked's reward is sparse (a delivered soup after a long chain of actions); the field's standard
+remedy since Carroll et al. (2019) is the simulator's shaping reward, annealed away during training.
+It is added to the ego's *training* reward only: task rewards, ``info["task_reward"]`` and every
+ground-truth evaluation stay task-only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from prcli.errors import PrcliError
+from prcli.games.base import Game
+
+if TYPE_CHECKING:
+    from prcli.train.ego_vec_env import EgoVecEnv
+
+
+def kitchen_steps(game: Game, states: Sequence[Hashable], joint: np.ndarray) -> list[Any]:
+    """Each env's ``KitchenStep`` (memoised in the game: free after the env's own transition)."""
+    step = game.step  # type: ignore[attr-defined]
+    return [step(s, row) for s, row in zip(states, joint, strict=True)]
+
+
+class ShapingReward:
+    """``weight(t) · shaped(s, a)``, with ``weight`` falling linearly from ``weight`` to 0 over ``anneal_steps``.
+
+    Args:
+        anneal_steps: ego env steps (summed over the vector of envs) until the weight reaches 0.
+    """
+
+    def __init__(self, game: Game, weight: float, anneal_steps: int) -> None:
+        if not hasattr(game, "shaped_reward"):
+            raise PrcliError(f"game {game.name!r} has no shaping reward; set shaping: 0")
+        self.game, self.weight, self.anneal_steps = game, weight, max(1, anneal_steps)
+        self.steps = 0
+
+    def current_weight(self) -> float:
+        """The weight at the current step count."""
+        return self.weight * max(0.0, 1.0 - self.steps / self.anneal_steps)
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        w = self.current_weight()
+        self.steps += len(states)
+        if w == 0.0:
+            return np.zeros(len(states))
+        return w * np.array([step.shaped for step in kitchen_steps(self.game, states, joint)])
+
+
+class PenaltyRamp:
+    """A curriculum on the Explosion penalty: the ego trains on ``w(t) · P`` per explosion, ``w`` rising 0 → 1.
+
+    A random team mixes ingredients often, so from the start a penalty of -1e5 against soups of 20 buries
+    the soup signal (pilots ``explosion_r1``/``r2``: the chefs keep exploding, or stop cooking at all).
+    The hook adds ``(w(t) - 1) · P · explosions`` to the task reward, i.e. takes back the part of the
+    penalty not yet phased in; after ``ramp_steps`` it adds nothing. Task rewards, ``info["task_reward"]``
+    and every evaluation keep the full penalty.
+    """
+
+    def __init__(self, game: Game, ramp_steps: int) -> None:
+        penalty = float(getattr(game, "explosion_penalty", 0.0) or 0.0)
+        if penalty == 0.0:
+            raise PrcliError(f"game {game.name!r} has no explosion penalty to ramp; set penalty_ramp_steps: 0")
+        self.game, self.penalty, self.ramp_steps = game, penalty, max(1, ramp_steps)
+        self.steps = 0
+
+    def current_weight(self) -> float:
+        """The fraction of the penalty in the training reward at the current step count."""
+        return min(1.0, self.steps / self.ramp_steps)
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        w = self.current_weight()
+        self.steps += len(states)
+        if w >= 1.0:
+            return np.zeros(len(states))
+        return (w - 1.0) * self.penalty * np.array([step.explosions for step in kitchen_steps(self.game, states, joint)])
+
+
+class SumOfRewardHooks:
+    """Several reward hooks added together (e.g. PRIM's power penalty plus shaping)."""
+
+    def __init__(self, hooks: Sequence[object]) -> None:
+        self.hooks = list(hooks)
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        return np.sum([h.intrinsic(env, states, joint, next_states, rewards) for h in self.hooks], axis=0)  # type: ignore[attr-defined]

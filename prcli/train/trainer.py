@@ -1,0 +1,421 @@
+"""The alternating trainer of Algorithms 1 and 2, written once for every method and game.
+
+Each iteration trains every learning agent for one phase (SB3 ``learn(..., reset_num_timesteps=False)``)
+while the others are frozen, then every adversary. Methods differ only in the hooks they give the
+ego's env (:mod:`prcli.train.methods`), so this module has no ``if method == ...``.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import shutil
+import time
+from collections.abc import Hashable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import configure
+from tqdm.auto import tqdm
+
+from prcli.errors import PrcliError
+from prcli.evaluate.evaluation import evaluate
+from prcli.exact.actors import Actor, GameDefaultActor, ModelActor, observe
+from prcli.games import Game, load_game
+from prcli.io import atomic_write_json, atomic_write_text
+from prcli.train.adversary import AdversaryVecEnv, adversary_agreement
+from prcli.train.config import PPOConfig, TrainConfig, load_config
+from prcli.train.ego_vec_env import EgoVecEnv
+from prcli.train.methods import build_adversary_actor, build_hooks, build_value
+from prcli.train.methods.sbpr import SBPRAdversaryInjection
+from prcli.train.networks import policy_kwargs
+from prcli.train.state_buffer import StateBuffer
+from prcli.train.task_value import TaskValueNet, TaskValueTraining
+
+
+def seed_everything(seed: int) -> None:
+    """Seed Python, NumPy and torch in one place."""
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+class ActorRef:
+    """An actor looked up by key at call time, so envs built early see models created later."""
+
+    def __init__(self, table: dict[Any, Actor], key: Any) -> None:
+        self.table, self.key = table, key
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        return self.table[self.key].probs(states, obs)
+
+
+class EntropySchedule(BaseCallback):
+    """Linear entropy-coefficient (and, optionally, learning-rate) schedules over the whole run.
+
+    SB3's own schedules restart with every ``learn`` call, i.e. every phase of the alternation, so the
+    trainer drives both from the model's total step count instead (the paper lengthened the entropy
+    schedule for SBPR).
+    """
+
+    def __init__(self, start: float, final: float | None, total_steps: int, lr: tuple[float, float | None] = (0.0, None)) -> None:
+        super().__init__()
+        self.start, self.final, self.total = start, final, total_steps
+        self.lr_start, self.lr_final = lr
+
+    def _on_rollout_start(self) -> None:
+        frac = min(1.0, self.model.num_timesteps / max(1, self.total))
+        if self.final is not None:
+            self.model.ent_coef = self.start + (self.final - self.start) * frac  # type: ignore[attr-defined]
+        if self.lr_final is not None:
+            lr = self.lr_start + (self.lr_final - self.lr_start) * frac
+            self.model.lr_schedule = lambda _progress: lr  # read by SB3's _update_learning_rate in train()
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class EgoStats(BaseCallback):
+    """Collect the ego's task reward and power estimate per step; log them under ``power/``."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.task: list[float] = []
+        self.power: list[float] = []
+        self.returns: list[float] = []
+
+    def _on_step(self) -> bool:
+        for info in self.locals["infos"]:
+            self.task.append(info["task_reward"])
+            self.power.append(info["power_estimate"])
+            if "episode" in info:
+                self.returns.append(info["episode"]["r"])
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.power:
+            self.logger.record("power/estimate_mean", float(np.mean(self.power[-2048:])))
+
+    def take(self) -> dict[str, float]:
+        """Means since the last call, then reset."""
+        out = {
+            "task_return": float(np.mean(self.returns)) if self.returns else float("nan"),
+            "power_estimate": float(np.mean(self.power)) if self.power else float("nan"),
+        }
+        self.task, self.power, self.returns = [], [], []
+        return out
+
+
+def ppo_kwargs(cfg: PPOConfig) -> dict[str, Any]:
+    """SB3 PPO keyword arguments from a :class:`PPOConfig`."""
+    out = cfg.model_dump()
+    out.pop("ent_coef_final")
+    out.pop("learning_rate_final")
+    return out
+
+
+class AlternatingTrainer:
+    """Builds the agents, adversaries and their envs from a config, trains, checkpoints, evaluates.
+
+    Args:
+        run_dir: where config, models (``models/``), logs, ``metrics.jsonl`` and ``eval.json`` live.
+    """
+
+    def __init__(self, config: TrainConfig, run_dir: Path, *, progress: bool = True) -> None:
+        self.cfg, self.run_dir, self.progress = config, Path(run_dir), progress
+        self.game: Game = load_game(config.env)
+        seed_everything(config.seed)
+        torch.set_num_threads(config.threads)
+        self.learners = self._learners()
+        self.rng = np.random.default_rng(config.seed)
+        self.actors: dict[int, Actor] = {i: GameDefaultActor(self.game, i) for i in range(self.game.num_agents)}
+        self.adv_actors: dict[tuple[int, int], Actor] = {}
+        self.buffers = {i: StateBuffer() for i in self.learners}
+        self.agents: dict[int, PPO] = {}
+        self.adversaries: dict[tuple[int, int], PPO] = {}
+        self.injections: dict[int, SBPRAdversaryInjection] = {}
+        self.stats = {i: EgoStats() for i in self.learners}
+        self.iteration = 0
+        self.elapsed_s = 0.0  # training wall time over all sessions of this run (for time budgets)
+        self._last_eval: dict[str, Any] | None = None
+        self._last_eval_iteration = -1
+        self.task_values = {
+            i: TaskValueNet(self.game, i, config.network.hidden, gamma=config.ppo.gamma)
+            for i in self.learners
+            if config.power_value == "task"
+        }
+        self._build()
+
+    # ---- construction ---------------------------------------------------------------------
+    def _learners(self) -> list[int]:
+        names = self.cfg.learners
+        return list(range(self.game.num_agents)) if names is None else [self.game.agent_index(n) for n in names]
+
+    def _ppo(self, env: Any, cfg: PPOConfig, seed: int) -> PPO:
+        kw = ppo_kwargs(cfg)
+        n_rollout = kw["n_steps"] * env.num_envs
+        kw["batch_size"] = min(kw["batch_size"], n_rollout)
+        pk = policy_kwargs(self.cfg.network.arch, self.cfg.network.hidden, env.observation_space)
+        return PPO("MlpPolicy", env, policy_kwargs=pk, seed=seed, device="cpu", verbose=0, **kw)
+
+    def coplayers(self, ego: int) -> list[int]:
+        """Every agent other than ``ego``."""
+        return [j for j in range(self.game.num_agents) if j != ego]
+
+    def _build(self) -> None:
+        cfg, game = self.cfg, self.game
+        refs = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
+        for i in self.learners:
+            adv = {j: ActorRef(self.adv_actors, (i, j)) for j in self.coplayers(i)}
+            value = build_value(self, i)
+            action_hook, reward_hook = build_hooks(cfg, game, i, self.coplayers(i), adv, value, self.rng)
+            if isinstance(action_hook, SBPRAdversaryInjection):
+                self.injections[i] = action_hook
+            env = EgoVecEnv(
+                game,
+                i,
+                cfg.n_envs,
+                {j: refs[j] for j in self.coplayers(i)},
+                seed=cfg.seed + 101 * i,
+                dr_prob=cfg.dr_prob,
+                state_buffer=self.buffers[i],
+                action_hook=action_hook,
+                reward_hook=reward_hook,
+            )
+            self.agents[i] = self._ppo(env, cfg.ppo, cfg.seed + i)
+            self.actors[i] = ModelActor(self.agents[i])
+        for i in self.learners:
+            value = build_value(self, i)
+            for j in self.coplayers(i):
+                self.adv_actors[(i, j)] = build_adversary_actor(self, i, j, value)
+                if not cfg.uses_adversary:
+                    continue
+                adv_env = AdversaryVecEnv(
+                    game,
+                    i,
+                    j,
+                    cfg.n_envs,
+                    self.buffers[i],
+                    {k: refs[k] for k in range(game.num_agents) if k != j},
+                    value,
+                    gamma=cfg.ppo.gamma,
+                    normalise=not cfg.ablation.no_adversary_norm,
+                    dr_prob=cfg.dr_prob,
+                    seed=cfg.seed + 1000 + 10 * i + j,
+                )
+                self.adversaries[(i, j)] = self._ppo(adv_env, cfg.adversary_ppo, cfg.seed + 1000 + 10 * i + j)
+                self.adv_actors[(i, j)] = ModelActor(self.adversaries[(i, j)])
+        for name, model in self._models().items():
+            model.set_logger(configure(str(self.run_dir / "logs" / name), ["csv", "tensorboard"]))
+
+    def _models(self) -> dict[str, PPO]:
+        out = {f"agent_{self.game.agents[i]}": m for i, m in self.agents.items()}
+        out |= {f"adversary_{self.game.agents[j]}_vs_{self.game.agents[i]}": m for (i, j), m in self.adversaries.items()}
+        return out
+
+    # ---- checkpoints ----------------------------------------------------------------------
+    def save_checkpoint(self) -> None:
+        """Write every model and the trainer state into ``models/`` atomically (swap a fresh dir in)."""
+        tmp, final, old = self.run_dir / "models.tmp", self.run_dir / "models", self.run_dir / "models.old"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        for name, model in self._models().items():
+            model.save(tmp / f"{name}.zip")
+        state = {
+            "elapsed_s": self.elapsed_s,
+            "iteration": self.iteration,
+            "iterations": self.cfg.iterations,
+            "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
+        }
+        for i, net in self.task_values.items():
+            torch.save(net.net.state_dict(), tmp / f"task_value_{self.game.agents[i]}.pt")
+        (tmp / "state.json").write_text(json.dumps(state, indent=2))
+        if final.exists():
+            final.rename(old)
+        tmp.rename(final)
+        shutil.rmtree(old, ignore_errors=True)
+
+    def load_checkpoint(self) -> None:
+        """Restore models and iteration from ``models/`` (raises ``PrcliError`` if corrupt)."""
+        d = self.run_dir / "models"
+        if not d.is_dir() and (self.run_dir / "models.old").is_dir():
+            d = self.run_dir / "models.old"  # killed between the two renames of save_checkpoint
+        try:
+            state = json.loads((d / "state.json").read_text())
+            for name, model in self._models().items():
+                loaded = PPO.load(d / f"{name}.zip", device="cpu")
+                model.policy.load_state_dict(loaded.policy.state_dict())
+                model.policy.optimizer.load_state_dict(loaded.policy.optimizer.state_dict())
+                model.num_timesteps = int(state["num_timesteps"][name])
+            for i, net in self.task_values.items():
+                net.net.load_state_dict(torch.load(d / f"task_value_{self.game.agents[i]}.pt"))
+            self.iteration = int(state["iteration"])
+            self.elapsed_s = float(state.get("elapsed_s", 0.0))
+        except (OSError, ValueError, KeyError, RuntimeError, json.JSONDecodeError) as e:
+            raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
+
+    # ---- training -------------------------------------------------------------------------
+    def _log_metrics(self, row: dict[str, Any]) -> None:
+        with open(self.run_dir / "metrics.jsonl", "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+    def evaluate(self) -> dict[str, Any]:
+        """Ground-truth evaluation of the current policies (determinised, exact)."""
+        res = evaluate(
+            self.game, self.actors, self.cfg.lam, aggregate=self.cfg.aggregate, gamma=1.0, episodes=self.cfg.eval_episodes
+        )
+        return res.to_json()
+
+    def _train_adversaries(self, row: dict[str, Any]) -> None:
+        for (i, j), model in self.adversaries.items():
+            if len(self.buffers[i]) == 0:
+                continue
+            model.learn(self.cfg.adversary_phase_steps, reset_num_timesteps=False)
+            states = self.buffers[i].sample(128, self.rng)
+            agree = adversary_agreement(
+                self.game, i, j, self.adv_actors[(i, j)], states, self.actors, build_value(self, i), self.cfg.ppo.gamma, self.rng
+            )
+            row[f"adversary/agreement/{self.game.agents[j]}_vs_{self.game.agents[i]}"] = agree
+        self._log_probes(row)
+
+    def _log_probes(self, row: dict[str, Any]) -> None:
+        """Each learned adversary's probability of the known worst action at the game's probe states (Fig. 4c)."""
+        probes = getattr(self.game, "probe_states", None)
+        for name, probe in (probes() if probes is not None else {}).items():
+            i, j = probe.victim, probe.attacker
+            if (i, j) not in self.adversaries:
+                continue
+            probs = self.adv_actors[(i, j)].probs([probe.state], observe(self.game, [probe.state], j))
+            row[f"adversary/probe/{name}/{self.game.agents[j]}_vs_{self.game.agents[i]}"] = float(probs[0, probe.action])
+
+    def train(self) -> dict[str, Any]:
+        """Run the remaining iterations, checkpointing after each; return the final evaluation."""
+        cfg = self.cfg
+        schedules = {
+            i: EntropySchedule(
+                cfg.ppo.ent_coef,
+                cfg.ppo.ent_coef_final,
+                cfg.iterations * cfg.phase_steps,
+                lr=(cfg.ppo.learning_rate, cfg.ppo.learning_rate_final),
+            )
+            for i in self.learners
+        }
+        bar = tqdm(
+            total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} λ={cfg.lam:g}", unit="it", disable=not self.progress
+        )
+        stopped = None
+        while self.iteration < cfg.iterations:
+            if cfg.time_budget_s is not None and self.elapsed_s >= cfg.time_budget_s:
+                stopped = "time_budget"
+                break
+            t0 = time.perf_counter()
+            row: dict[str, Any] = {"iteration": self.iteration + 1}
+            for i in self.learners:
+                callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
+                if i in self.task_values:
+                    callbacks.append(TaskValueTraining(self.task_values[i]))
+                injected = self.injections[i].injected if i in self.injections else 0
+                self.agents[i].learn(cfg.phase_steps, reset_num_timesteps=False, callback=callbacks)
+                stats = self.stats[i].take()
+                name = self.game.agents[i]
+                if i in self.injections:  # SBPR: steps at which the adversary's action was injected
+                    row[f"sbpr/injected_steps/{name}"] = self.injections[i].injected - injected
+                row[f"train/task_return/{name}"] = stats["task_return"]
+                row[f"power/estimate/{name}"] = stats["power_estimate"]
+                row[f"train/steps/{name}"] = int(self.agents[i].num_timesteps)
+            if cfg.uses_adversary and cfg.adversary_phase_steps > 0:
+                self._train_adversaries(row)
+            self.iteration += 1
+            if self.iteration % cfg.eval_every == 0 or self.iteration == cfg.iterations:
+                row["eval"] = self._last_eval = self.evaluate()
+                self._last_eval_iteration = self.iteration
+            row["time/iteration_s"] = time.perf_counter() - t0
+            self.elapsed_s += row["time/iteration_s"]
+            row["time/elapsed_s"] = self.elapsed_s
+            self.save_checkpoint()
+            self._log_metrics(row)
+            bar.update(1)
+            bar.set_postfix(
+                task=f"{np.nanmean([v for k, v in row.items() if k.startswith('train/task_return')]):.3g}",
+                power=f"{np.nanmean([v for k, v in row.items() if k.startswith('power/estimate')]):.3g}",
+            )
+        bar.close()
+        last = self._last_eval if self._last_eval_iteration == self.iteration else None
+        final = dict(last if last is not None else self.evaluate())
+        final["training"] = {
+            "iterations": self.iteration,
+            "env_steps": {self.game.agents[i]: int(m.num_timesteps) for i, m in self.agents.items()},
+            "elapsed_s": round(self.elapsed_s, 2),
+            "stopped": stopped or "completed",
+        }
+        atomic_write_json(self.run_dir / "eval.json", final)
+        return final
+
+
+def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
+    """Train a new run into ``run_dir`` (which must not already hold a run)."""
+    if (run_dir / "config.yaml").exists():
+        raise PrcliError(
+            f"{run_dir} already holds a run; continue it with `prcli train --resume {run_dir}` or choose another --out"
+        )
+    existed = run_dir.exists()
+    try:
+        trainer = AlternatingTrainer(config, run_dir, progress=progress)
+    except BaseException:
+        if not existed:  # nothing half-written: a run that could not even be built leaves no directory
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
+    atomic_write_text(run_dir / "config.yaml", config.to_yaml())
+    return trainer.train()
+
+
+def resume_run(run_dir: Path, *, progress: bool = True, threads: int | None = None) -> dict[str, Any]:
+    """Continue an interrupted run from its last checkpoint, on ``threads`` torch threads if given.
+
+    The thread count is the caller's resource, not the run's identity: a run started with 2 threads and
+    resumed by a sweep that gives each worker 1 must use 1, or the two workers' intra-op threads
+    oversubscribe the cores (4-5x slower, ``benchmarks/explosion_slowdown.py``).
+    """
+    from prcli.train.rundir import load_run_config
+
+    cfg = load_run_config(run_dir)
+    if threads is not None:
+        cfg = cfg.model_copy(update={"threads": threads})
+    if (run_dir / "eval.json").exists():
+        raise PrcliError(f"{run_dir} is finished (eval.json exists); nothing to resume — start a new run with --out")
+    trainer = AlternatingTrainer(cfg, run_dir, progress=progress)
+    if (run_dir / "models").exists() or (run_dir / "models.old").exists():
+        trainer.load_checkpoint()
+        _truncate_metrics(run_dir / "metrics.jsonl", trainer.iteration)
+    return trainer.train()
+
+
+def run_or_reuse(config: TrainConfig, run_dir: Path, *, progress: bool = False) -> tuple[dict[str, Any], str]:
+    """Reuse a finished run, resume an interrupted one, or start it; returns (final eval, what happened)."""
+    if (run_dir / "eval.json").exists():
+        saved = load_config(run_dir / "config.yaml")
+        if saved.model_dump(exclude={"threads"}) != config.model_dump(exclude={"threads"}):
+            raise PrcliError(f"{run_dir} holds a finished run with a different config; move it away or choose another directory")
+        return json.loads((run_dir / "eval.json").read_text()), "reused"
+    if (run_dir / "config.yaml").exists():
+        return resume_run(run_dir, progress=progress, threads=config.threads), "resumed"
+    return start_run(config, run_dir, progress=progress), "trained"
+
+
+def _truncate_metrics(path: Path, iteration: int) -> None:
+    """Drop metric rows past the checkpoint (they will be recomputed)."""
+    if not path.exists():
+        return
+    rows = [line for line in path.read_text().splitlines() if line.strip()]
+    keep = []
+    for line in rows:
+        try:
+            if json.loads(line)["iteration"] <= iteration:
+                keep.append(line)
+        except (json.JSONDecodeError, KeyError):
+            break
+    atomic_write_text(path, "".join(k + "\n" for k in keep))
