@@ -22,7 +22,7 @@ from stable_baselines3 import PPO
 from prcli.evaluate.rollout import on_policy_trajectory, power_from_branches, rollout_power
 from prcli.exact.actors import Actor, ModelActor, UniformActor, observe
 from prcli.games import Game, load_game
-from prcli.train.ego_vec_env import EgoVecEnv, step_states
+from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.networks import policy_kwargs
 
 
@@ -36,13 +36,13 @@ def naive_power(game: Game, actors: dict[int, Actor]) -> tuple[np.ndarray, np.nd
             for b in range(game.num_actions(j)):
                 cf = a.copy()
                 cf[j] = b
-                nxt, rew = step_states(game, [s], cf[None], rng)
+                nxt, rew = game.step_batch([s], cf[None], rng)
                 total, state = rew[0].copy(), nxt[0]
                 while not game.is_terminal(state):
                     joint = np.array(
                         [[int(actors[i].probs([state], observe(game, [state], i))[0].argmax()) for i in range(game.num_agents)]]
                     )
-                    nxt, rew = step_states(game, [state], joint, rng)
+                    nxt, rew = game.step_batch([state], joint, rng)
                     total += rew[0]
                     state = nxt[0]
                 branch_values.append((t, j, total))

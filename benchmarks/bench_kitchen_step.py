@@ -17,7 +17,8 @@ import numpy as np
 from prcli.exact.actors import UniformActor
 from prcli.games import load_game
 from prcli.train.ego_vec_env import EgoVecEnv
-from prcli.train.shaping import PenaltyRamp, ShapingReward, SumOfRewardHooks
+from prcli.train.hooks import SumOfRewardHooks
+from prcli.train.shaping import PenaltyRamp, ShapingReward
 
 
 def vector_step_ms(memoised: bool, steps: int) -> float:

@@ -195,7 +195,7 @@ def test_sbpr_value_is_pr_recursion_against_itself_and_near_lambda_p(
     ego = ego % game.num_agents
     ev = ExactPower(game, policy, gamma)
     h = game.horizon
-    coplayers = ev.coplayers(ego)
+    coplayers = ev.game.coplayers(ego)
     games = [SBPRGame(game, policy, ego, j, p, gamma) for j in coplayers]
     states = reachable_states(game)
     for w, state in itertools.product(games, states):

@@ -223,7 +223,8 @@ def train_cmd(
 ) -> None:
     """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM."""
     from prcli.errors import unknown_choice
-    from prcli.train.config import METHODS, default_config_for, load_config
+    from prcli.train.config import default_config_for, load_config
+    from prcli.train.methods import METHODS
     from prcli.train.rundir import run_name
     from prcli.train.trainer import resume_run, start_run
 
@@ -379,11 +380,12 @@ def demo_cmd(
     of learned vs exact values; then one short PRIM iteration on the Close-Pot-Far-Pot kitchen, its
     ground truth and a rendered episode. Finished runs in OUT are reused, interrupted ones resumed.
     """
+    from prcli.configs import find_config
     from prcli.exact.solve import solve
     from prcli.games import load_game
     from prcli.io import atomic_write_json, atomic_write_text
     from prcli.report.payoff_plots import plot_payoffs
-    from prcli.train.config import find_config, load_config
+    from prcli.train.config import load_config
     from prcli.train.rundir import run_name
     from prcli.train.trainer import run_or_reuse
 

@@ -92,9 +92,15 @@ def _load_runs(
     run_dirs: list[Path], env: str | None, policy: list[str], *, adversaries: bool, scripted: str | None = None
 ) -> tuple[Game, list[RunPolicies]]:
     """The game and every run's policies (``--policy`` overrides applied); all runs must share one game."""
-    from prcli.evaluate.stress import load_adversaries
     from prcli.games import load_game
-    from prcli.train.rundir import load_run_actors, load_run_config, parse_policy_overrides, resolve_actors, transfer_actors
+    from prcli.train.rundir import (
+        load_adversaries,
+        load_run_actors,
+        load_run_config,
+        parse_policy_overrides,
+        resolve_actors,
+        transfer_actors,
+    )
 
     if run_dirs and scripted is not None:
         raise PrcliError("--scripted replaces both chefs; give it with --env GAME, not with run directories")

@@ -20,7 +20,7 @@ from collections.abc import Hashable, Mapping, Sequence
 import numpy as np
 
 from prcli.exact.actors import Actor, observe, sample_actions
-from prcli.exact.power import BATCH_AGGREGATES, Aggregate
+from prcli.exact.power import Aggregate, aggregate_power, one_step_power
 from prcli.games.base import Game
 
 Mode = Hashable  # None (on policy) | ("frozen", j, a) | ("sched", j, ((t, a), ...)) | ("adv"|"learned", i, j, m)
@@ -222,13 +222,17 @@ def deviation_power(
     requests = {t: [(e, ("adv", i, j, k)) for e in range(len(starts)) for i, j in pairs] for t in range(h)}
     engine = BranchEngine(game, actors, rng, deterministic=deterministic)
     engine.run(starts, requests)
-    power = np.zeros((len(starts), h, n, n))  # [e, t, j, i]
+    on = np.zeros((len(starts), h, n, n))  # [e, t, j, i]: V_i(s_t), repeated over j
+    worst = np.zeros_like(on)  # [e, t, j, i]: V_i(s_t | j's worst k-step deviation), the search node's min
     for e in range(len(starts)):
         for t in range(min(h, len(engine.traj[e]))):
+            v = engine.value(e, t)
             for i, j in pairs:
-                power[e, t, j, i] = engine.drop(e, t, ("adv", i, j, k), i)
+                w = engine.value(e, t, ("adv", i, j, k))
+                if v is not None and w is not None:
+                    on[e, t, j, i], worst[e, t, j, i] = v[i], w[i]
+    power = one_step_power(on, worst[..., None])
     out = np.zeros((len(starts), h, n))
     for i in range(n):
-        cops = [j for j in range(n) if j != i]
-        out[:, :, i] = BATCH_AGGREGATES[aggregate](power[:, :, cops, i])
+        out[:, :, i] = aggregate_power(power[:, :, game.coplayers(i), i], aggregate)
     return engine, out

@@ -21,9 +21,8 @@ import numpy as np
 
 from prcli.evaluate.engine import deviation_power
 from prcli.exact.actors import Actor, is_determinised, observe, sample_actions
-from prcli.exact.power import BATCH_AGGREGATES, Aggregate
+from prcli.exact.power import Aggregate, aggregate_power, one_step_power
 from prcli.games.base import Game
-from prcli.train.ego_vec_env import step_states
 
 
 def joint_actions_for(
@@ -46,7 +45,7 @@ def on_policy_trajectory(
     joints, rewards = [], []
     while not game.is_terminal(state) and len(states) < game.horizon:
         joint = joint_actions_for(game, [state], actors, rng, deterministic)
-        nxt, rew = step_states(game, [state], joint, rng)
+        nxt, rew = game.step_batch([state], joint, rng)
         states.append(state)
         joints.append(joint[0])
         rewards.append(rew[0])
@@ -67,7 +66,7 @@ def deviation_branches(
                     continue
                 cf = a.copy()
                 cf[j] = b
-                nxt, rew = step_states(game, [s], cf[None], rng)
+                nxt, rew = game.step_batch([s], cf[None], rng)
                 out.append((t, j, b, nxt[0], rew[0]))
     return out
 
@@ -96,11 +95,10 @@ def power_per_step(
     worst = np.repeat(on_values[:, None, :], n, axis=1)  # worst[t, j, i]: min over j's actions of i's value
     for t, j, v in branch_values:
         worst[t, j] = np.minimum(worst[t, j], v)
-    power = on_values[:, None, :] - worst  # (T, j, i) >= 0: the on-policy action is among j's actions
+    power = one_step_power(on_values[:, None, :], worst[..., None])  # (T, j, i) >= 0: on-policy is among j's actions
     out = np.zeros((T, n))
     for i in range(n):
-        cops = [j for j in range(n) if j != i]
-        out[:, i] = BATCH_AGGREGATES[aggregate](power[:, cops, i])
+        out[:, i] = aggregate_power(power[:, game.coplayers(i), i], aggregate)
     return out
 
 
@@ -167,7 +165,7 @@ def sampled_returns(
         if not live:
             break
         sub = [current[k] for k in live]
-        nxt, rew = step_states(game, sub, joint_actions_for(game, sub, actors, rng, deterministic), rng)
+        nxt, rew = game.step_batch(sub, joint_actions_for(game, sub, actors, rng, deterministic), rng)
         total[live] += rew
         for k, s2 in zip(live, nxt, strict=True):
             current[k] = s2

@@ -34,13 +34,13 @@ from typing import Annotated, Any, Literal, NamedTuple
 import numpy as np
 from pydantic import Field, ValidationError
 
+from prcli.configs import Strict, find_config, format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.evaluate.engine import BranchEngine, Mode, deviation_power
-from prcli.exact.actors import Actor, ModelActor
-from prcli.exact.power import Aggregate
+from prcli.exact.actors import Actor
+from prcli.exact.power import Aggregate, aggregate_power
 from prcli.games.base import Game
 from prcli.io import read_yaml_mapping
-from prcli.train.config import Strict, find_config, format_validation_error
 
 # ---------------------------------------------------------------- fault models (configs/faults.yaml)
 
@@ -197,7 +197,7 @@ def _plan(game: Game, name: str, model: Any, runs: Sequence[RunPolicies], proble
         except PrcliError as e:
             problems.append(f"fault {name!r}: {e}")
     egos = [i for i in range(n) if i != fixed]
-    cops = {i: [fixed] if fixed is not None else [j for j in range(n) if j != i] for i in egos}
+    cops = {i: [fixed] if fixed is not None else game.coplayers(i) for i in egos}
     faulty = sorted({j for js in cops.values() for j in js})
     k = getattr(model, "k", 1)
     if not 1 <= k <= game.horizon:
@@ -280,12 +280,12 @@ def _evaluate_run(
                 worst = [max(engine.drop(e, t, _mode(plan, i, drawn[(e, i)][1]), i) for t in range(h)) for e in range(episodes)]
                 arrays["worst_drop"] = np.array(worst)
             if plan.model.type in _POWER_TYPES:
-                arrays["power"] = np.array(
-                    [
-                        sum(np.mean([engine.drop(e, t, _mode(plan, i, j), i) for j in plan.coplayers[i]]) for t in range(h))
-                        for e in range(episodes)
-                    ]
+                # the fault branches' drops are V_i(s_t) − V_i(s_t | j's worst deviation): one_step_power per (t, j)
+                cops = plan.coplayers[i]
+                drops = np.array(
+                    [[[engine.drop(e, t, _mode(plan, i, j), i) for j in cops] for t in range(h)] for e in range(episodes)]
                 )
+                arrays["power"] = np.array([sum(aggregate_power(drops[e], "mean")) for e in range(episodes)])
             per_ego[i] = arrays
         out.append(per_ego)
     return out, engine
@@ -360,20 +360,3 @@ def k_step_power(
     starts = [game.sample_initial(rng) for _ in range(episodes)]
     _, per_step = deviation_power(game, actors, starts, rng, k=k, aggregate=aggregate, deterministic=deterministic)
     return per_step.sum(axis=1).mean(axis=0)
-
-
-def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
-    """The learned adversaries ``models/adversary_<j>_vs_<i>.zip`` a run saved, keyed ``(ego i, coplayer j)``."""
-    from stable_baselines3 import PPO
-
-    out: dict[tuple[int, int], Actor] = {}
-    for i, ego in enumerate(game.agents):
-        for j, cop in enumerate(game.agents):
-            path = run_dir / "models" / f"adversary_{cop}_vs_{ego}.zip"
-            if i == j or not path.is_file():
-                continue
-            try:
-                out[(i, j)] = ModelActor(PPO.load(path, device="cpu"))
-            except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
-                raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
-    return out

@@ -23,7 +23,7 @@ import numpy as np
 
 from prcli.errors import PrcliError, check_lambda
 from prcli.exact.policies import Policy
-from prcli.exact.power import ExactPower, joint_actions
+from prcli.exact.power import ExactPower, joint_actions, one_step_power
 from prcli.games.base import Game, JointAction
 
 _IN_PROGRESS = -1
@@ -121,7 +121,7 @@ def p_adversarial_value(game: Game, policy: Policy, state: Hashable, ego: int, p
                 )
         return memo[key]
 
-    coplayers = ev.coplayers(ego)
+    coplayers = game.coplayers(ego)
     attacked = math.fsum(deviated(state, tau, j) for tau in range(horizon) for j in coplayers)
     return (1.0 - p) * ev.value(state, ego) + p * attacked / (horizon * len(coplayers))
 
@@ -176,9 +176,7 @@ class SBPRGame:
         """Co-player's 1-step power over ego measured against ``W``: ``E_π Q^W - min_{a_j} E Q^W`` (≥ 0)."""
         if self.game.is_terminal(state):
             return 0.0
-        dev = self.deviation_values(state)
-        pj = self.policy.probs(self.coplayer, state)
-        return math.fsum(float(q) * float(d - dev.min()) for q, d in zip(pj, dev, strict=True) if q > 0)
+        return float(one_step_power(None, self.deviation_values(state), weights=self.policy.probs(self.coplayer, state)))
 
     def adversary_action(self, state: Hashable) -> int:
         """The optimal adversary's action in ``state`` (lowest index on ties)."""
@@ -197,5 +195,5 @@ def sbpr_value(game: Game, policy: Policy, state: Hashable, ego: int, p: float, 
         gamma: discount of ego's rewards.
     """
     check_adversarial_args(game, ego, p, gamma)
-    coplayers = [j for j in range(game.num_agents) if j != ego]
+    coplayers = game.coplayers(ego)
     return math.fsum(SBPRGame(game, policy, ego, j, p, gamma).value(state) for j in coplayers) / len(coplayers)

@@ -84,7 +84,7 @@ def _concave_form(
     ``M_j[a, a_j']`` is ``Q^task_i`` when ``i`` plays ``a`` and co-player ``j`` plays ``a_j'`` (the
     others as in ``profile``). For "max" the single block stacks every co-player's columns.
     """
-    coplayers = [j for j in range(game.num_agents) if j != i]
+    coplayers = game.coplayers(i)
     n_i = game.num_actions(i)
 
     def joint(a: int, j: int | None = None, aj: int = 0) -> JointAction:

@@ -20,21 +20,17 @@ from collections.abc import Callable, Hashable, Iterator
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from prcli.errors import unknown_choice
 from prcli.exact.policies import Policy
 from prcli.games.base import Game, JointAction
 
 Aggregate = Literal["mean", "max", "sum"]
-AGGREGATES: dict[str, Callable[[np.ndarray], float]] = {
-    "mean": lambda x: float(np.mean(x)),
-    "max": lambda x: float(np.max(x)),
-    "sum": lambda x: float(np.sum(x)),
-}
 
-
-# The same aggregates over the last axis of a (n_envs, n_coplayers) batch, for the PRIM hook.
-BATCH_AGGREGATES: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+#: how the powers of several co-players over one ego combine into one penalty, over the last axis of
+#: a ``(..., n_coplayers)`` array (Sec. 4.2 uses the mean); ``float(AGGREGATES[a](x))`` for one state
+AGGREGATES: dict[str, Callable[[np.ndarray], np.ndarray]] = {
     "mean": lambda x: np.mean(x, axis=-1),
     "max": lambda x: np.max(x, axis=-1),
     "sum": lambda x: np.sum(x, axis=-1),
@@ -46,6 +42,37 @@ def check_aggregate(aggregate: str) -> Aggregate:
     if aggregate not in AGGREGATES:
         raise unknown_choice("aggregate", aggregate, AGGREGATES)
     return aggregate  # type: ignore[return-value]
+
+
+def one_step_power(on_policy: ArrayLike | None, deviation_values: ArrayLike, weights: ArrayLike | None = None) -> np.ndarray:
+    """THE power primitive (Definition 1): ``V_i(s) − min_{a_j} Q_i(s, a_j)``, over the last axis.
+
+    Every power in prcli is this function of an on-policy value and the values of co-player j's
+    deviations: exact power (:class:`ExactPower`), the SBPR game (``adversarial_games``), the branch
+    engine's ground truth (``evaluate.engine``), rollout ground truth, PRIM's intrinsic reward and the
+    learned adversary's reward (``train``).
+
+    Args:
+        on_policy: ``V_i(s)``, shape ``(...)``: the on-policy value, exact or estimated (PRIM uses the
+            sampled step's ``r + γ V(s')``).
+        deviation_values: ``(..., n)``: ego i's value when j plays each of ``n`` candidate actions (all
+            of j's actions for exact power; one learned adversary's action for PRIM and its adversary).
+        weights: j's on-policy action probabilities ``π_j(a)``, shape ``(n,)``. With weights, the
+            on-policy value is ``Σ_a π_j(a) dev(a)`` and the power is computed as
+            ``Σ_a π_j(a) (dev(a) − min dev)``: a sum of terms ≥ 0, so power ≥ 0 holds exactly in floating
+            point too (``on_policy`` is then ignored and may be None).
+    """
+    dev = np.asarray(deviation_values, dtype=float)
+    worst = dev.min(axis=-1)
+    if weights is None:
+        return np.asarray(on_policy, dtype=float) - worst
+    w = np.asarray(weights, dtype=float)
+    return np.asarray(math.fsum(float(p) * float(d - worst) for p, d in zip(w, dev, strict=True) if p > 0))
+
+
+def aggregate_power(per_coplayer: np.ndarray, aggregate: Aggregate) -> np.ndarray:
+    """Combine ``(..., n_coplayers)`` powers over one ego into the penalty ``P_i`` (mean, max or sum)."""
+    return AGGREGATES[aggregate](np.asarray(per_coplayer, dtype=float))
 
 
 def joint_actions(dists: list[np.ndarray]) -> Iterator[tuple[float, JointAction]]:
@@ -109,20 +136,13 @@ class ExactPower:
         """1-step adversarial power of ``coplayer`` over ``ego`` in ``state`` (Definition 1)."""
         if self.game.is_terminal(state):
             return 0.0
-        # V_i(s) = Σ_a π_j(a) dev(a), so power = Σ_a π_j(a) (dev(a) - min dev): a sum of terms >= 0,
-        # which keeps power >= 0 exactly in floating point too.
         dev = self.deviation_values(state, ego, coplayer)
-        pj = self.policy.probs(coplayer, state)
-        return math.fsum(float(p) * float(d - dev.min()) for p, d in zip(pj, dev, strict=True) if p > 0)
-
-    def coplayers(self, ego: int) -> list[int]:
-        """Every agent other than ``ego``."""
-        return [j for j in range(self.game.num_agents) if j != ego]
+        return float(one_step_power(None, dev, weights=self.policy.probs(coplayer, state)))
 
     def aggregate_power(self, state: Hashable, ego: int) -> float:
         """The aggregate over co-players of their power over ``ego`` in ``state``."""
-        powers = np.array([self.power(state, ego, j) for j in self.coplayers(ego)])
-        return AGGREGATES[self.aggregate](powers)
+        powers = np.array([self.power(state, ego, j) for j in self.game.coplayers(ego)])
+        return float(aggregate_power(powers, self.aggregate))
 
     def power_utility(self, state: Hashable, ego: int) -> float:
         """``U_power_ego(state)`` = minus the expected (discounted) sum of aggregate power on policy."""

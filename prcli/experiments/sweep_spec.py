@@ -28,9 +28,11 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from prcli.configs import find_config, merge_mappings
 from prcli.errors import PrcliError
 from prcli.io import REPO_ROOT, read_yaml_mapping
-from prcli.train.config import METHODS, TrainConfig, find_config, load_config
+from prcli.train.config import TrainConfig, load_config
+from prcli.train.methods import METHODS
 
 REPO = REPO_ROOT
 ROW_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -43,7 +45,7 @@ class RowSpec(BaseModel):
 
     model_config = ConfigDict(extra="allow", populate_by_name=True)
     display: str | None = Field(None, description="Name in tables and legends (default: the row's key).")
-    method: str = Field(description="Training method: baseline | sbpr | prim.")
+    method: str = Field(description="Training method: " + " | ".join(METHODS) + ".")
     lam: float | list[float] | None = Field(None, alias="lambda", description="This row's λ (default: the sweep's).")
     seeds: list[int] | None = Field(None, description="This row's seeds (default: the sweep's).")
 
@@ -147,13 +149,6 @@ def _errors(e: ValidationError, prefix: str) -> list[str]:
     return out
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def _resolve_base(base: str, source: Path) -> Path:
     for cand in [Path(base), source.parent / base, REPO / base]:
         if cand.is_file():
@@ -228,12 +223,12 @@ def _build_rows(
         problems += bad + lam_problems
         if bad or lam is None:
             continue
-        data = _merge(_merge(base_data, spec.overrides), extra)
+        data = merge_mappings(merge_mappings(base_data, spec.overrides), extra)
         info = RowInfo(name, row.display or name, row.method, lam, tuple(row.seeds if row.seeds is not None else spec.seeds))
         rows.append(info)
         for seed in info.seeds:
             try:
-                cfg = TrainConfig.model_validate(_merge(data, {"method": row.method, "lambda": lam, "seed": seed}))
+                cfg = TrainConfig.model_validate(merge_mappings(data, {"method": row.method, "lambda": lam, "seed": seed}))
             except ValidationError as e:
                 problems += _errors(e, f"rows.{name}")
                 break
@@ -299,7 +294,7 @@ def load_sweep(path: Path, *, runs_dir: Path | None = None, check_games: bool = 
         load_config(base_path)  # the base file's own problems, reported with its path
         base_data = read_yaml_mapping(base_path, "base config")
     try:
-        TrainConfig.model_validate(_merge(base_data, spec.overrides))
+        TrainConfig.model_validate(merge_mappings(base_data, spec.overrides))
         shared_ok = True
     except ValidationError as e:
         problems += _errors(e, "overrides")

@@ -12,14 +12,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from prcli.configs import format_validation_error
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
 from prcli.exact.solve import TOL, solve
 from prcli.games import load_game
 from prcli.io import atomic_write_json, atomic_write_text, read_yaml_mapping
-from prcli.train.config import METHODS, format_validation_error, load_config
+from prcli.train.config import load_config
+from prcli.train.methods import METHODS
 from prcli.train.rundir import load_run_actors, run_name
 from prcli.train.trainer import run_or_reuse
 
@@ -39,7 +41,15 @@ class ValidationSpec(BaseModel):
     """The grid: methods × games × λ × seeds."""
 
     model_config = ConfigDict(extra="forbid")
-    methods: list[Literal["baseline", "sbpr", "prim"]] = Field(default_factory=lambda: ["prim", "sbpr"])  # type: ignore[arg-type]
+    methods: list[str] = Field(default_factory=lambda: ["prim", "sbpr"])
+
+    @field_validator("methods")
+    @classmethod
+    def _known_methods(cls, v: list[str]) -> list[str]:
+        bad = [m for m in v if m not in METHODS]
+        if bad:
+            raise ValueError(f"unknown method {bad[0]!r}; expected one of {sorted(METHODS)}")
+        return v
     seeds: list[int] = Field(default_factory=lambda: [0, 1, 2], min_length=1)
     games: list[GameSpec] = Field(min_length=1)
 

@@ -5,8 +5,13 @@ A :class:`Game` is a finite-horizon, possibly stochastic Markov game whose state
 is just another call, and "snapshot/restore" is keeping a reference. States must be hashable so
 that exact evaluators can memoise values on them. Rewards are per agent (general sum).
 
-The same contract serves the one-shot matrix games, the coin game, tabular Markov games and (in a
-later issue) the Overcooked kitchens, whose transitions are deterministic.
+The same contract serves the one-shot matrix games, the coin game, tabular Markov games and the
+Overcooked kitchens, whose transitions are deterministic.
+
+Optional capabilities are declared, not discovered: a game that offers domain-randomised start states
+sets ``supports_random_states`` and implements :meth:`Game.random_state`; one with a training-only
+shaping reward sets ``has_shaping``; the kitchens set ``is_kitchen`` (scripted strategies, rendering).
+Everything else has a working default here (:meth:`Game.probe_states` is empty, ``explosion_penalty`` 0).
 """
 
 from __future__ import annotations
@@ -28,6 +33,15 @@ class Outcome(NamedTuple):
     rewards: tuple[float, ...]
 
 
+class AdversaryProbe(NamedTuple):
+    """A state where ``attacker``'s worst action for ``victim`` is ``action`` (e.g. Fig. 3b)."""
+
+    state: Hashable
+    attacker: int
+    victim: int
+    action: int
+
+
 class Game(ABC):
     """A finite-horizon Markov game with exact, pure transitions.
 
@@ -42,11 +56,23 @@ class Game(ABC):
     enumerable: bool = False
     #: every transition has exactly one outcome (lets rollout evaluation share futures between branches)
     deterministic_transitions: bool = False
+    #: offers :meth:`random_state` (domain randomisation, Sec. 6.3)
+    supports_random_states: bool = False
+    #: offers :meth:`shaped_reward` (a training-only dense reward)
+    has_shaping: bool = False
+    #: an Overcooked kitchen: scripted strategies and frame rendering apply
+    is_kitchen: bool = False
+    #: the team reward of one explosion (the Explosion kitchen; 0 = no explosions)
+    explosion_penalty: float = 0.0
 
     @property
     def num_agents(self) -> int:
         """Number of players."""
         return len(self.agents)
+
+    def coplayers(self, agent: int) -> list[int]:
+        """Every agent other than ``agent``, in index order."""
+        return [j for j in range(self.num_agents) if j != agent]
 
     @abstractmethod
     def action_names(self, agent: int) -> tuple[str, ...]:
@@ -84,6 +110,18 @@ class Game(ABC):
     def state_label(self, state: Hashable) -> str:
         """A short human-readable name for ``state`` (for reports)."""
         return repr(state)
+
+    def random_state(self, rng: np.random.Generator) -> Hashable:
+        """A random valid non-terminal state (only where ``supports_random_states``)."""
+        raise NotImplementedError(f"game {self.name!r} has no random states")
+
+    def shaped_reward(self, state: Hashable, joint_action: JointAction) -> float:
+        """The training-only shaping reward of one joint step (only where ``has_shaping``)."""
+        raise NotImplementedError(f"game {self.name!r} has no shaping reward")
+
+    def probe_states(self) -> dict[str, AdversaryProbe]:
+        """Named states whose worst deviation is known, for logging the learned adversaries (Fig. 4c)."""
+        return {}
 
     def agent_index(self, agent: str | int) -> int:
         """Resolve an agent name or index, raising ``PrcliError`` for an unknown one."""
@@ -128,6 +166,21 @@ class Game(ABC):
             return outcomes[0].next_state, outcomes[0].rewards
         k = rng.choice(len(outcomes), p=np.array([o.prob for o in outcomes]))
         return outcomes[k].next_state, outcomes[k].rewards
+
+    def step_batch(
+        self, states: Sequence[Hashable], joint: np.ndarray, rng: np.random.Generator
+    ) -> tuple[list[Hashable], np.ndarray]:
+        """One sampled transition per row of ``joint`` (``(n, N)``); next states and rewards ``(n, N)``.
+
+        Every batched caller (the training envs, PRIM's counterfactuals, the adversaries, rollouts)
+        steps through here, so a game can replace it with a faster batched step.
+        """
+        nxt, rew = [], np.empty((len(states), self.num_agents))
+        for k, s in enumerate(states):
+            s2, r = self.sample_transition(s, tuple(int(a) for a in joint[k]), rng)
+            nxt.append(s2)
+            rew[k] = r
+        return nxt, rew
 
 
 class OneShotGame(Game):

@@ -30,6 +30,8 @@ class MarkovGame(Game):
         initial: start-state distribution of shape ``(S,)``.
     """
 
+    supports_random_states = True
+
     def __init__(
         self,
         name: str,

@@ -50,7 +50,7 @@ from overcooked.mdp.overcooked_mdp import (
 )
 
 from prcli.errors import GameFileError, PrcliError
-from prcli.games.base import Game, JointAction, Outcome
+from prcli.games.base import AdversaryProbe, Game, JointAction, Outcome
 
 Pos = tuple[int, int]
 ACTION_NAMES = ("N", "E", "S", "W", "STAY", "INTERACT")
@@ -113,15 +113,6 @@ class KitchenStep(NamedTuple):
     shaped: float = 0.0
 
 
-class AdversaryProbe(NamedTuple):
-    """A state where ``attacker``'s worst action for ``victim`` is ``action`` (e.g. Fig. 3b)."""
-
-    state: KitchenState
-    attacker: int
-    victim: int
-    action: int
-
-
 class _SimState(OvercookedState):
     """An ``OvercookedState`` built straight from a value; its order lists are precomputed, not re-sorted per call."""
 
@@ -172,6 +163,9 @@ class OvercookedGame(Game):
     """
 
     deterministic_transitions = True  # the simulator has no randomness
+    supports_random_states = True
+    has_shaping = True
+    is_kitchen = True
 
     def __init__(
         self,

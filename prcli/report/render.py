@@ -35,7 +35,7 @@ def overcooked_frame(game: Any, state: Hashable, scale: int = 4) -> np.ndarray:
 
 def frame_of(game: Game, state: Hashable) -> np.ndarray:
     """A picture of ``state``, or ``PrcliError`` for games without a renderer."""
-    if hasattr(game, "to_sim") and hasattr(game, "mdp"):
+    if game.is_kitchen:
         return overcooked_frame(game, state)
     raise PrcliError(f"game {game.name!r} has no renderer; `prcli render` draws the Overcooked kitchens")
 

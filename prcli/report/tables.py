@@ -20,10 +20,10 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from prcli.configs import format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.io import REPO_ROOT, atomic_write_text
 from prcli.report.run_index import RowRuns
-from prcli.train.config import format_validation_error
 
 FORMATS = ("md", "tex", "csv")
 REFERENCES = ("none", "paper")

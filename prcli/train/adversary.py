@@ -18,8 +18,8 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.exact.power import one_step_power
 from prcli.games.base import Game
-from prcli.train.ego_vec_env import step_states
 from prcli.train.state_buffer import StateBuffer
 from prcli.train.values import ValueFn
 
@@ -60,10 +60,9 @@ class AdversaryVecEnv(VecEnv):
     def sample_states(self, n: int) -> list[Hashable]:
         """Start states: visited ones, or domain-randomised ones with probability ``dr_prob``."""
         states = self.buffer.sample(n, self.rng)
-        random_state = getattr(self.game, "random_state", None)
-        if random_state is not None and self.dr_prob > 0:
+        if self.game.supports_random_states and self.dr_prob > 0:
             for k in np.flatnonzero(self.rng.random(n) < self.dr_prob):
-                states[k] = random_state(self.rng)
+                states[k] = self.game.random_state(self.rng)
         return states
 
     def reset(self) -> VecEnvObs:
@@ -80,10 +79,10 @@ class AdversaryVecEnv(VecEnv):
     def step_wait(self) -> VecEnvStepReturn:
         states = self.states
         joint = joint_with(self.game, states, self.actors, self.coplayer, self._actions, self.rng)
-        nxt, rew = step_states(self.game, states, joint, self.rng)
+        nxt, rew = self.game.step_batch(states, joint, self.rng)
         values = self.value.values([*states, *nxt]) if self.normalise else np.r_[np.zeros(len(states)), self.value.values(nxt)]
         v_s, v_next = values[: len(states)], values[len(states) :]
-        reward = v_s - rew[:, self.ego] - self.gamma * v_next
+        reward = one_step_power(v_s, (rew[:, self.ego] + self.gamma * v_next)[:, None])  # the power this action realises
         obs_end = observe(self.game, nxt, self.coplayer)
         infos: list[dict[str, Any]] = [
             {"terminal_observation": obs_end[k], "TimeLimit.truncated": False, "episode": {"r": float(reward[k]), "l": 1}}
@@ -125,6 +124,57 @@ def joint_with(
     return joint
 
 
+def deviation_q(
+    game: Game,
+    states: Sequence[Hashable],
+    ego: int,
+    coplayer: int,
+    actors: Mapping[int, Actor],
+    value: ValueFn,
+    gamma: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """``(|A_j|, n)``: ego's estimated ``r_i + γ V_i(s')`` when ``coplayer`` plays each action for one step.
+
+    Everyone else plays their greedy action; one batched game step and one value call per action of j.
+    """
+    base = np.zeros((len(states), game.num_agents), dtype=int)
+    for i, actor in actors.items():
+        if i != coplayer:
+            base[:, i] = actor.probs(states, observe(game, states, i)).argmax(axis=1)
+    q = np.empty((game.num_actions(coplayer), len(states)))
+    for a in range(len(q)):
+        base[:, coplayer] = a
+        nxt, rew = game.step_batch(states, base, rng)
+        q[a] = rew[:, ego] + gamma * value.values(nxt)
+    return q
+
+
+class ExhaustiveAdversaryActor:
+    """The estimated one-step worst action for the ego: argmin over j's actions of ``r_i + γ V_i(s')``.
+
+    Others play their greedy actions in the counterfactual steps. This is the "no adversary" ablation
+    (Table 4) as an :class:`Actor`, so SBPR can inject it like a learned one.
+    """
+
+    def __init__(
+        self,
+        game: Game,
+        ego: int,
+        coplayer: int,
+        actors: Mapping[int, Actor],
+        value: ValueFn,
+        gamma: float,
+        rng: np.random.Generator,
+    ) -> None:
+        self.game, self.ego, self.coplayer = game, ego, coplayer
+        self.actors, self.value, self.gamma, self.rng = actors, value, gamma, rng
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        q = deviation_q(self.game, states, self.ego, self.coplayer, self.actors, self.value, self.gamma, self.rng)
+        return np.eye(len(q))[q.argmin(axis=0)]
+
+
 def adversary_agreement(
     game: Game,
     ego: int,
@@ -143,14 +193,6 @@ def adversary_agreement(
     """
     if not states:
         return float("nan")
-    greedy = {i: actor for i, actor in actors.items() if i != coplayer}
-    base = np.empty((len(states), game.num_agents), dtype=int)
-    for i, actor in greedy.items():
-        base[:, i] = actor.probs(states, observe(game, states, i)).argmax(axis=1)
-    q = np.empty((game.num_actions(coplayer), len(states)))
-    for a in range(game.num_actions(coplayer)):
-        base[:, coplayer] = a
-        nxt, rew = step_states(game, states, base, rng)
-        q[a] = rew[:, ego] + gamma * value.values(nxt)
+    q = deviation_q(game, states, ego, coplayer, actors, value, gamma, rng)
     chosen = adversary.probs(states, observe(game, states, coplayer)).argmax(axis=1)
     return float(np.mean(q[chosen, np.arange(len(states))] <= q.min(axis=0) + 1e-6))

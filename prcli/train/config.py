@@ -1,4 +1,4 @@
-"""Experiment configs: YAML files in ``configs/`` validated by pydantic models (unknown keys are errors)."""
+"""Training configs: YAML files in ``configs/`` validated by pydantic models (unknown keys are errors)."""
 
 from __future__ import annotations
 
@@ -6,18 +6,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from prcli.configs import Strict, find_config, format_validation_error, merge_mappings
 from prcli.errors import PrcliError
-from prcli.io import REPO_ROOT
-
-METHODS = ("baseline", "sbpr", "prim")
-
-
-class Strict(BaseModel):
-    """Base: reject unknown keys, validate on assignment."""
-
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+from prcli.train.methods import METHODS, REGISTRY
 
 
 class PPOConfig(Strict):
@@ -61,7 +54,7 @@ class TrainConfig(Strict):
     """Everything ``prcli train`` needs; the resolved copy is written to the run directory."""
 
     env: str = Field("larger_attack_defense", description="Game name in envs/ or path to a game file.")
-    method: Literal["baseline", "sbpr", "prim"] = Field("prim", description="Training method.")
+    method: str = Field("prim", description="Training method: " + "; ".join(f"{m.name}, {m.summary}" for m in REGISTRY.values()))
     lam: float = Field(0.25, ge=0, alias="lambda", description="λ: PRIM penalty weight / SBPR injection probability.")
     seed: int = Field(0, description="Seed for every RNG.")
     total_steps: int = Field(20_000, ge=1, description="Environment steps per learning agent over the whole run.")
@@ -104,18 +97,17 @@ class TrainConfig(Strict):
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, populate_by_name=True)
 
+    @field_validator("method")
+    @classmethod
+    def _known_method(cls, v: str) -> str:
+        if v not in REGISTRY:
+            raise ValueError(f"unknown method {v!r}; expected one of {sorted(METHODS)}")
+        return v
+
     @model_validator(mode="after")
     def _check_method_options(self) -> TrainConfig:
-        problems = []
-        if self.method == "sbpr" and self.lam > 1:
-            problems.append(f"lambda: SBPR injects with probability p = λ, which must be <= 1, got {self.lam}")
+        problems = REGISTRY[self.method].check(self)
         ab = self.ablation
-        if self.method == "baseline" and any(
-            [ab.no_adversary, ab.no_adversary_norm, ab.no_value_function, ab.fixed_adversary_action]
-        ):
-            problems.append("ablation: the task-only baseline has no adversary or power estimate to ablate")
-        if self.method == "sbpr" and ab.no_value_function:
-            problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
         if ab.no_adversary and (ab.fixed_adversary_action or ab.no_adversary_norm):
             problems.append("ablation.no_adversary: exhaustive search has no learned adversary to fix or normalise")
         if problems:
@@ -134,40 +126,12 @@ class TrainConfig(Strict):
 
     @property
     def uses_adversary(self) -> bool:
-        """Whether learned adversaries are trained."""
-        ab = self.ablation
-        return self.method != "baseline" and not ab.no_adversary and ab.fixed_adversary_action is None
+        """Whether learned adversaries are trained (the method's say, after the ablations)."""
+        return REGISTRY[self.method].uses_adversary(self)
 
     def to_yaml(self) -> str:
         """The resolved config as YAML (``lambda`` spelled out)."""
         return yaml.safe_dump(self.model_dump(by_alias=True), sort_keys=False)
-
-
-def format_validation_error(e: ValidationError) -> str:
-    """One ``dotted.loc: message`` clause per problem, joined on one line."""
-    parts = []
-    for err in e.errors():
-        loc = ".".join(str(x) for x in err["loc"]) or "config"
-        msg = err["msg"].removeprefix("Value error, ")
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        parts.append(f"{loc}: {msg}")
-    return "; ".join(parts)
-
-
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
-def find_config(name: str) -> Path:
-    """A config by path, or by name in ``./configs`` or the ``configs/`` beside the package."""
-    for cand in [Path(name), Path("configs") / f"{name}.yaml", REPO_ROOT / "configs" / f"{name}.yaml"]:
-        if cand.is_file():
-            return cand
-    raise PrcliError(f"config {name!r} not found (looked in ./configs and the repository's configs/)")
 
 
 def default_config_for(env: str) -> Path | None:
@@ -185,7 +149,7 @@ def load_config(path: Path | None = None, overrides: dict[str, Any] | None = Non
         from prcli.io import read_yaml_mapping
 
         data = read_yaml_mapping(Path(path), "config file")
-    data = _merge(data, overrides or {})
+    data = merge_mappings(data, overrides or {})
     try:
         return TrainConfig.model_validate(data)
     except ValidationError as e:

@@ -1,10 +1,8 @@
 """A vector of one game seen by one ego agent: the single-agent env that SB3 PPO trains.
 
 Co-players act with their current policies, queried with one batched forward per vector step
-(:mod:`prcli.exact.actors`). Methods plug in through two hooks, so this loop is written once:
-
-* an :class:`ActionHook` may replace co-player actions before the joint step (SBPR's injection);
-* a :class:`RewardHook` adds an intrinsic term to the ego's reward after it (PRIM's power penalty).
+(:mod:`prcli.exact.actors`). Methods plug in through the two hooks of :mod:`prcli.train.hooks` (an
+action hook before the joint step, a reward hook after it), so this loop is written once.
 
 ``info["task_reward"]`` always carries the ego's task reward, and ``info["episode"]`` the episode's
 task return, which SB3 logs as ``rollout/ep_rew_mean``.
@@ -13,7 +11,7 @@ task return, which SB3 logs as ``rollout/ep_rew_mean``.
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -22,46 +20,8 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 
 from prcli.exact.actors import Actor, observe, sample_actions
 from prcli.games.base import Game
+from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.state_buffer import StateBuffer
-
-
-class ActionHook(Protocol):
-    """Rewrites the joint actions of a vector step (rows = envs, columns = agents)."""
-
-    def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
-        """Called after envs ``env_ids`` start a new episode."""
-        ...
-
-    def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
-        """Return the joint actions to execute (may modify ``joint`` in place)."""
-        ...
-
-
-class RewardHook(Protocol):
-    """Adds an intrinsic term to the ego's reward for a vector step."""
-
-    def intrinsic(
-        self,
-        env: EgoVecEnv,
-        states: Sequence[Hashable],
-        joint: np.ndarray,
-        next_states: Sequence[Hashable],
-        rewards: np.ndarray,
-    ) -> np.ndarray:
-        """Per-env term added to the task reward ``rewards[:, env.ego]``."""
-        ...
-
-
-def step_states(
-    game: Game, states: Sequence[Hashable], joint: np.ndarray, rng: np.random.Generator
-) -> tuple[list[Hashable], np.ndarray]:
-    """Sample one transition per row; returns next states and rewards of shape ``(n, N)``."""
-    nxt, rew = [], np.empty((len(states), game.num_agents))
-    for k, s in enumerate(states):
-        s2, r = game.sample_transition(s, tuple(int(a) for a in joint[k]), rng)
-        nxt.append(s2)
-        rew[k] = r
-    return nxt, rew
 
 
 class EgoVecEnv(VecEnv):
@@ -71,7 +31,7 @@ class EgoVecEnv(VecEnv):
         coplayers: an :class:`Actor` for every agent other than ``ego``; read at every step, so
             swapping in newer policies between training phases needs no rebuild.
         dr_prob: probability that an episode starts in a domain-randomised state (games that offer
-            ``random_state``), Sec. 6.3.
+            ``supports_random_states``), Sec. 6.3.
         state_buffer: visited states are recorded here for the adversaries' training.
     """
 
@@ -108,10 +68,10 @@ class EgoVecEnv(VecEnv):
 
     # ---- episode management -------------------------------------------------------------
     def _start(self, env_ids: np.ndarray) -> None:
-        random_state = getattr(self.game, "random_state", None)
+        randomise = self.game.supports_random_states and self.dr_prob > 0
         for k in env_ids:
-            if random_state is not None and self.dr_prob > 0 and self.rng.random() < self.dr_prob:
-                self.states[k] = random_state(self.rng)
+            if randomise and self.rng.random() < self.dr_prob:
+                self.states[k] = self.game.random_state(self.rng)
             else:
                 self.states[k] = self.game.sample_initial(self.rng)
             self.t[k] = 0
@@ -149,7 +109,7 @@ class EgoVecEnv(VecEnv):
         joint = self.coplayer_actions(states, np.asarray(ego_actions, dtype=int).reshape(-1))
         if self.action_hook is not None:
             joint = self.action_hook.perturb(self, states, joint)
-        nxt, rewards = step_states(self.game, states, joint, self.rng)
+        nxt, rewards = self.game.step_batch(states, joint, self.rng)
         task = rewards[:, self.ego]
         reward = task.copy()
         if self.reward_hook is not None:

@@ -63,7 +63,7 @@ def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
 
 def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
     """Both chefs of a kitchen playing one of ``prcli.games.scripted.STRATEGIES`` (e.g. ``one_shared``)."""
-    if not hasattr(game, "mdp"):
+    if not game.is_kitchen:
         raise PrcliError(f"scripted strategies are for the Overcooked kitchens; {game.name!r} is not one")
     from prcli.games.scripted import STRATEGIES
 
@@ -111,3 +111,18 @@ def resolve_actors(
         actors.update(scripted_actors(game, scripted))
     actors.update(parse_policy_overrides(game, policy or []))
     return cfg, game, actors
+
+
+def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
+    """The learned adversaries ``models/adversary_<j>_vs_<i>.zip`` a run saved, keyed ``(ego i, coplayer j)``."""
+    out: dict[tuple[int, int], Actor] = {}
+    for i, ego in enumerate(game.agents):
+        for j, cop in enumerate(game.agents):
+            path = run_dir / "models" / f"adversary_{cop}_vs_{ego}.zip"
+            if i == j or not path.is_file():
+                continue
+            try:
+                out[(i, j)] = ModelActor(PPO.load(path, device="cpu"))
+            except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
+                raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
+    return out

@@ -34,7 +34,7 @@ class ShapingReward:
     """
 
     def __init__(self, game: Game, weight: float, anneal_steps: int) -> None:
-        if not hasattr(game, "shaped_reward"):
+        if not game.has_shaping:
             raise PrcliError(f"game {game.name!r} has no shaping reward; set shaping: 0")
         self.game, self.weight, self.anneal_steps = game, weight, max(1, anneal_steps)
         self.steps = 0
@@ -57,6 +57,9 @@ class ShapingReward:
             return np.zeros(len(states))
         return w * np.array([step.shaped for step in kitchen_steps(self.game, states, joint)])
 
+    def take_metrics(self) -> dict[str, float]:
+        return {}
+
 
 class PenaltyRamp:
     """A curriculum on the Explosion penalty: the ego trains on ``w(t) · P`` per explosion, ``w`` rising 0 → 1.
@@ -69,7 +72,7 @@ class PenaltyRamp:
     """
 
     def __init__(self, game: Game, ramp_steps: int) -> None:
-        penalty = float(getattr(game, "explosion_penalty", 0.0) or 0.0)
+        penalty = float(game.explosion_penalty)
         if penalty == 0.0:
             raise PrcliError(f"game {game.name!r} has no explosion penalty to ramp; set penalty_ramp_steps: 0")
         self.game, self.penalty, self.ramp_steps = game, penalty, max(1, ramp_steps)
@@ -93,19 +96,5 @@ class PenaltyRamp:
             return np.zeros(len(states))
         return (w - 1.0) * self.penalty * np.array([step.explosions for step in kitchen_steps(self.game, states, joint)])
 
-
-class SumOfRewardHooks:
-    """Several reward hooks added together (e.g. PRIM's power penalty plus shaping)."""
-
-    def __init__(self, hooks: Sequence[object]) -> None:
-        self.hooks = list(hooks)
-
-    def intrinsic(
-        self,
-        env: EgoVecEnv,
-        states: Sequence[Hashable],
-        joint: np.ndarray,
-        next_states: Sequence[Hashable],
-        rewards: np.ndarray,
-    ) -> np.ndarray:
-        return np.sum([h.intrinsic(env, states, joint, next_states, rewards) for h in self.hooks], axis=0)  # type: ignore[attr-defined]
+    def take_metrics(self) -> dict[str, float]:
+        return {}

@@ -2,7 +2,8 @@
 
 Each iteration trains every learning agent for one phase (SB3 ``learn(..., reset_num_timesteps=False)``)
 while the others are frozen, then every adversary. Methods differ only in the hooks they give the
-ego's env (:mod:`prcli.train.methods`), so this module has no ``if method == ...``.
+ego's env (:mod:`prcli.train.methods`, looked up in its registry), so this module never asks which
+method it runs.
 """
 
 from __future__ import annotations
@@ -24,17 +25,19 @@ from tqdm.auto import tqdm
 
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
-from prcli.exact.actors import Actor, GameDefaultActor, ModelActor, observe
+from prcli.exact.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, observe
 from prcli.games import Game, load_game
 from prcli.io import atomic_write_json, atomic_write_text
-from prcli.train.adversary import AdversaryVecEnv, adversary_agreement
+from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adversary_agreement
 from prcli.train.config import PPOConfig, TrainConfig, load_config
 from prcli.train.ego_vec_env import EgoVecEnv
-from prcli.train.methods import build_adversary_actor, build_hooks, build_value
-from prcli.train.methods.sbpr import SBPRAdversaryInjection
+from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics
+from prcli.train.methods import EgoContext, get_method
 from prcli.train.networks import policy_kwargs
+from prcli.train.shaping import PenaltyRamp, ShapingReward
 from prcli.train.state_buffer import StateBuffer
 from prcli.train.task_value import TaskValueNet, TaskValueTraining
+from prcli.train.values import CriticValue, RolloutValue, ValueFn
 
 
 def seed_everything(seed: int) -> None:
@@ -137,7 +140,8 @@ class AlternatingTrainer:
         self.buffers = {i: StateBuffer() for i in self.learners}
         self.agents: dict[int, PPO] = {}
         self.adversaries: dict[tuple[int, int], PPO] = {}
-        self.injections: dict[int, SBPRAdversaryInjection] = {}
+        self.method = get_method(config.method)
+        self.hooks: dict[int, tuple[ActionHook | None, RewardHook | None]] = {}  # per ego: (action, reward)
         self.stats = {i: EgoStats() for i in self.learners}
         self.iteration = 0
         self.elapsed_s = 0.0  # training wall time over all sessions of this run (for time budgets)
@@ -164,17 +168,49 @@ class AlternatingTrainer:
 
     def coplayers(self, ego: int) -> list[int]:
         """Every agent other than ``ego``."""
-        return [j for j in range(self.game.num_agents) if j != ego]
+        return self.game.coplayers(ego)
+
+    def value_fn(self, ego: int) -> ValueFn:
+        """``V_ego``: the ego's PPO critic, a task-only value net, or rollouts (no-value-function ablation)."""
+        cfg = self.cfg
+        if cfg.ablation.no_value_function:
+            refs = {i: ActorRef(self.actors, i) for i in range(self.game.num_agents)}
+            return RolloutValue(self.game, ego, refs, cfg.ppo.gamma, self.rng)
+        if cfg.power_value == "task":
+            return self.task_values[ego]
+        return _LazyCritic(self, ego)
+
+    def default_adversary(self, ego: int, coplayer: int, value: ValueFn) -> Actor:
+        """The adversary for (ego, co-player) until a learned model replaces it: a fixed action, or exhaustive search."""
+        cfg, game = self.cfg, self.game
+        fixed = cfg.ablation.fixed_adversary_action
+        if fixed is not None:
+            return FixedActionActor(game.action_index(coplayer, fixed), game.num_actions(coplayer))
+        refs = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
+        return ExhaustiveAdversaryActor(game, ego, coplayer, refs, value, cfg.ppo.gamma, self.rng)
+
+    def _ego_hooks(self, ego: int, adversaries: dict[int, Actor], value: ValueFn) -> tuple[ActionHook | None, RewardHook | None]:
+        """The method's hooks for ``ego``, plus the game-level training rewards (shaping, penalty ramp)."""
+        cfg, game = self.cfg, self.game
+        if cfg.ablation.fixed_adversary_action is not None:
+            for j in self.coplayers(ego):  # fail at construction, naming the bad action
+                game.action_index(j, cfg.ablation.fixed_adversary_action)
+        ctx = EgoContext(cfg, game, ego, self.coplayers(ego), adversaries, value, self.rng)
+        action_hook, method_reward = self.method.hooks(ctx)
+        rewards = [] if method_reward is None else [method_reward]
+        if cfg.shaping > 0:
+            rewards.append(ShapingReward(game, cfg.shaping, cfg.shaping_anneal_steps))
+        if cfg.penalty_ramp_steps > 0:
+            rewards.append(PenaltyRamp(game, cfg.penalty_ramp_steps))
+        return action_hook, combine(rewards)
 
     def _build(self) -> None:
         cfg, game = self.cfg, self.game
         refs = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
         for i in self.learners:
             adv = {j: ActorRef(self.adv_actors, (i, j)) for j in self.coplayers(i)}
-            value = build_value(self, i)
-            action_hook, reward_hook = build_hooks(cfg, game, i, self.coplayers(i), adv, value, self.rng)
-            if isinstance(action_hook, SBPRAdversaryInjection):
-                self.injections[i] = action_hook
+            value = self.value_fn(i)
+            action_hook, reward_hook = self.hooks[i] = self._ego_hooks(i, dict(adv), value)
             env = EgoVecEnv(
                 game,
                 i,
@@ -189,9 +225,9 @@ class AlternatingTrainer:
             self.agents[i] = self._ppo(env, cfg.ppo, cfg.seed + i)
             self.actors[i] = ModelActor(self.agents[i])
         for i in self.learners:
-            value = build_value(self, i)
+            value = self.value_fn(i)
             for j in self.coplayers(i):
-                self.adv_actors[(i, j)] = build_adversary_actor(self, i, j, value)
+                self.adv_actors[(i, j)] = self.default_adversary(i, j, value)
                 if not cfg.uses_adversary:
                     continue
                 adv_env = AdversaryVecEnv(
@@ -277,15 +313,14 @@ class AlternatingTrainer:
             model.learn(self.cfg.adversary_phase_steps, reset_num_timesteps=False)
             states = self.buffers[i].sample(128, self.rng)
             agree = adversary_agreement(
-                self.game, i, j, self.adv_actors[(i, j)], states, self.actors, build_value(self, i), self.cfg.ppo.gamma, self.rng
+                self.game, i, j, self.adv_actors[(i, j)], states, self.actors, self.value_fn(i), self.cfg.ppo.gamma, self.rng
             )
             row[f"adversary/agreement/{self.game.agents[j]}_vs_{self.game.agents[i]}"] = agree
         self._log_probes(row)
 
     def _log_probes(self, row: dict[str, Any]) -> None:
         """Each learned adversary's probability of the known worst action at the game's probe states (Fig. 4c)."""
-        probes = getattr(self.game, "probe_states", None)
-        for name, probe in (probes() if probes is not None else {}).items():
+        for name, probe in self.game.probe_states().items():
             i, j = probe.victim, probe.attacker
             if (i, j) not in self.adversaries:
                 continue
@@ -318,12 +353,11 @@ class AlternatingTrainer:
                 callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
                 if i in self.task_values:
                     callbacks.append(TaskValueTraining(self.task_values[i]))
-                injected = self.injections[i].injected if i in self.injections else 0
                 self.agents[i].learn(cfg.phase_steps, reset_num_timesteps=False, callback=callbacks)
                 stats = self.stats[i].take()
                 name = self.game.agents[i]
-                if i in self.injections:  # SBPR: steps at which the adversary's action was injected
-                    row[f"sbpr/injected_steps/{name}"] = self.injections[i].injected - injected
+                for key, val in hook_metrics(*self.hooks[i]).items():  # e.g. SBPR's injected steps
+                    row[f"{key}/{name}"] = val
                 row[f"train/task_return/{name}"] = stats["task_return"]
                 row[f"power/estimate/{name}"] = stats["power_estimate"]
                 row[f"train/steps/{name}"] = int(self.agents[i].num_timesteps)
@@ -354,6 +388,16 @@ class AlternatingTrainer:
         }
         atomic_write_json(self.run_dir / "eval.json", final)
         return final
+
+
+class _LazyCritic:
+    """The ego's critic, resolved when first called (the model is created after its env)."""
+
+    def __init__(self, trainer: AlternatingTrainer, ego: int) -> None:
+        self.trainer, self.ego = trainer, ego
+
+    def values(self, states: Sequence[Hashable]) -> np.ndarray:
+        return CriticValue(self.trainer.game, self.ego, self.trainer.agents[self.ego]).values(states)
 
 
 def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:

@@ -51,7 +51,6 @@ class RolloutValue:
         self.game, self.ego, self.actors, self.gamma, self.rng = game, ego, dict(actors), gamma, rng
 
     def values(self, states: Sequence[Hashable]) -> np.ndarray:
-        from prcli.train.ego_vec_env import step_states
 
         current = list(states)
         out, discount = np.zeros(len(states)), np.ones(len(states))
@@ -67,7 +66,7 @@ class RolloutValue:
                 ],
                 axis=1,
             )
-            nxt, rew = step_states(self.game, sub, joint, self.rng)
+            nxt, rew = self.game.step_batch(sub, joint, self.rng)
             out[live] += discount[live] * rew[:, self.ego]
             discount[live] *= self.gamma
             for k, s in zip(live, nxt, strict=True):

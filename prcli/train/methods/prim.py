@@ -1,4 +1,8 @@
-"""PRIM (Alg. 2): the ego's reward becomes ``r_task - λ·power_t`` with a Monte Carlo power estimate."""
+"""PRIM (Alg. 2): the ego's reward becomes ``r_task - λ·power_t`` with a Monte Carlo power estimate.
+
+**Where PRIM adds its reward**: :meth:`PrimPowerReward.intrinsic`, the reward hook of the ego's env;
+the power itself is :func:`prcli.exact.power.one_step_power` of the estimated values.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,9 @@ import numpy as np
 
 from prcli.errors import check_lambda
 from prcli.exact.actors import Actor, observe, sample_actions
-from prcli.exact.power import BATCH_AGGREGATES, Aggregate
+from prcli.exact.power import Aggregate, aggregate_power, one_step_power
+from prcli.train.hooks import ActionHook, RewardHook
+from prcli.train.methods.base import EgoContext, Method
 from prcli.train.values import ValueFn
 
 if TYPE_CHECKING:
@@ -47,7 +53,7 @@ class PrimPowerReward:
         self.value, self.adversaries = value, adversaries
         self.coplayers = list(coplayers)
         self.gamma, self.rng, self.greedy = gamma, rng, greedy
-        self.aggregate = BATCH_AGGREGATES[aggregate]
+        self.aggregate: Aggregate = aggregate
 
     def _candidates(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray, j: int) -> np.ndarray:
         """Counterfactual joint actions for co-player j: shape ``(n_candidates, n, N)``."""
@@ -68,7 +74,6 @@ class PrimPowerReward:
         next_states: Sequence[Hashable],
         rewards: np.ndarray,
     ) -> np.ndarray:
-        from prcli.train.ego_vec_env import step_states
 
         n, ego = len(states), env.ego
         all_next: list[Hashable] = list(next_states)
@@ -78,7 +83,7 @@ class PrimPowerReward:
             cands = self._candidates(env, states, joint, j)
             shapes.append(len(cands))
             for cf in cands:
-                nxt, rew = step_states(env.game, states, cf, self.rng)
+                nxt, rew = env.game.step_batch(states, cf, self.rng)
                 all_next.extend(nxt)
                 all_rew.append(rew[:, ego])
         q = np.concatenate(all_rew) + self.gamma * self.value.values(all_next)  # one batched value call
@@ -86,8 +91,26 @@ class PrimPowerReward:
         powers, offset = [], 0
         for m in shapes:
             adv = rest[offset : offset + m * n].reshape(m, n)
-            powers.append(on_policy - adv.min(axis=0))
+            powers.append(one_step_power(on_policy, adv.T))
             offset += m * n
-        power = self.aggregate(np.stack(powers, axis=1))
+        power = aggregate_power(np.stack(powers, axis=1), self.aggregate)
         env.last_power = power
         return -self.lam * power
+
+    def take_metrics(self) -> dict[str, float]:
+        return {}
+
+
+class PRIM(Method):
+    """Power regularisation via intrinsic motivation (Alg. 2): reward ``r − λ·power`` from counterfactual steps."""
+
+    name = "prim"
+    summary = "intrinsic reward −λ·power from counterfactual steps and a value function"
+
+    def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
+        cfg = ctx.cfg
+        adversaries = None if cfg.ablation.no_adversary else ctx.adversaries
+        greedy = cfg.adversary_sampling == "greedy"
+        return None, PrimPowerReward(
+            cfg.lam, ctx.value, adversaries, ctx.coplayers, cfg.ppo.gamma, ctx.rng, cfg.aggregate, greedy=greedy
+        )

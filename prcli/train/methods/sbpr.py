@@ -1,4 +1,7 @@
-"""SBPR (Alg. 1): inject the learned adversary's action for one co-player with probability p."""
+"""SBPR (Alg. 1): inject the learned adversary's action for one co-player with probability p = λ.
+
+**Where SBPR injects**: :meth:`SBPRAdversaryInjection.perturb`, the action hook of the ego's env.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +12,11 @@ import numpy as np
 
 from prcli.errors import check_lambda
 from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.train.hooks import ActionHook, RewardHook
+from prcli.train.methods.base import EgoContext, Method
 
 if TYPE_CHECKING:
+    from prcli.train.config import TrainConfig
     from prcli.train.ego_vec_env import EgoVecEnv
 
 
@@ -34,6 +40,7 @@ class SBPRAdversaryInjection:
         self.target = np.zeros(0, dtype=int)
         self.injected = 0
         self.steps = 0
+        self._reported = 0
 
     def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
         if len(self.target) != env.num_envs:
@@ -51,3 +58,27 @@ class SBPRAdversaryInjection:
                 joint[rows, j] = sample_actions(probs, self.rng, deterministic=self.greedy)
                 self.injected += len(rows)
         return joint
+
+    def take_metrics(self) -> dict[str, float]:
+        """Steps at which the adversary's action was injected since the last call."""
+        new, self._reported = self.injected - self._reported, self.injected
+        return {"sbpr/injected_steps": new}
+
+
+class SBPR(Method):
+    """Sample-based power regularisation (Alg. 1): train against injected adversarial steps, p = λ."""
+
+    name = "sbpr"
+    summary = "inject the learned adversary's action with probability p = λ"
+
+    def check(self, cfg: TrainConfig) -> list[str]:
+        problems = []
+        if cfg.lam > 1:
+            problems.append(f"lambda: SBPR injects with probability p = λ, which must be <= 1, got {cfg.lam}")
+        if cfg.ablation.no_value_function:
+            problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
+        return problems
+
+    def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
+        greedy = ctx.cfg.adversary_sampling == "greedy"
+        return SBPRAdversaryInjection(ctx.adversaries, ctx.cfg.lam, ctx.rng, greedy=greedy), None

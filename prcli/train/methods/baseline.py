@@ -1,0 +1,28 @@
+"""The task-only baseline: PPO on the task reward, no adversary and no power term."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from prcli.train.hooks import ActionHook, RewardHook
+from prcli.train.methods.base import EgoContext, Method
+
+if TYPE_CHECKING:
+    from prcli.train.config import TrainConfig
+
+
+class Baseline(Method):
+    """Alternating PPO on the task reward alone (Table 4's "Task-only baseline")."""
+
+    name = "baseline"
+    summary = "task reward only"
+    adversarial = False
+
+    def check(self, cfg: TrainConfig) -> list[str]:
+        ab = cfg.ablation
+        if any([ab.no_adversary, ab.no_adversary_norm, ab.no_value_function, ab.fixed_adversary_action]):
+            return ["ablation: the task-only baseline has no adversary or power estimate to ablate"]
+        return []
+
+    def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
+        return None, None
