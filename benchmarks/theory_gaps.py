@@ -37,7 +37,8 @@ def report(game, policy, label: str, p: float, gamma: float = 1.0) -> None:
     padv = p_adversarial_value(game, policy, start, ego, p, gamma)
     sbpr = sbpr_value(game, policy, start, ego, p, gamma)
     lam_p = task + p * upower
-    max_power = max(SBPRGame(game, policy, ego, j, p, gamma).power(s) for j in ev.game.coplayers(ego) for s in reachable_states(game))
+    states = reachable_states(game)
+    max_power = max(SBPRGame(game, policy, ego, j, p, gamma).power(s) for j in game.coplayers(ego) for s in states)
     bound = p**2 * h * (h - 1) / 2 * max_power
     print(
         f"{label:32s} p={p:<5g} γ={gamma:<4g} H={h} U_task={task:.6f} Σγ^t·power={-upower:.6f}\n"
@@ -68,7 +69,8 @@ def sweep(n: int = 200) -> None:
         p, gamma, h = float(rng.uniform()), [1.0, 0.8][k % 2], game.horizon
         ev = ExactPower(game, policy, gamma)
         gap = sbpr_value(game, policy, (0, 0), 0, p, gamma) - ev.objective((0, 0), 0, p)
-        max_power = max(SBPRGame(game, policy, 0, j, p, gamma).power(s) for j in ev.game.coplayers(0) for s in reachable_states(game))
+        states = reachable_states(game)
+        max_power = max(SBPRGame(game, policy, 0, j, p, gamma).power(s) for j in game.coplayers(0) for s in states)
         if max_power > 0:
             worst = max(worst, abs(gap) / (p**2 * h * (h - 1) / 2 * max_power))
     print(f"sweep over {n} random games: worst |SBPR gap| / bound = {worst:.4f}")

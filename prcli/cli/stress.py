@@ -1,4 +1,4 @@
-"""``prcli stress``: the command shell over :mod:`prcli.evaluate.stress` (registered at the end of ``prcli.cli``)."""
+"""``prcli stress``, ``stress-table`` and ``plot stress``: the command shell over :mod:`prcli.evaluate.stress`."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from typing import Annotated, Any
 
 import typer
 
+from prcli.cli.common import boundary, console
 from prcli.errors import PrcliError
 from prcli.evaluate.stress import RunPolicies
 from prcli.games.base import Game
@@ -41,7 +42,6 @@ def stress_cmd(
 ) -> None:
     """Each ego's return when one co-player is faulty: random, frozen, adversarial-k or its learned adversary."""
     params = dict(locals())
-    from prcli.cli import boundary  # here, not at import: prcli.cli imports this module at its end
 
     boundary(_stress)(**params)
 
@@ -83,7 +83,6 @@ def _stress(
         return
     _print_table(res)
     if out is not None:
-        from prcli.cli import console
 
         console.print(f"wrote {out}")
 
@@ -127,8 +126,6 @@ def _load_runs(
 def _print_table(res: dict[str, Any]) -> None:
     from rich.table import Table
 
-    from prcli.cli import console
-
     def fmt(s: dict[str, float] | None) -> str:
         return "—" if s is None else f"{s['mean']:.4g} ± {s['std']:.3g}"
 
@@ -160,3 +157,29 @@ def _print_table(res: dict[str, Any]) -> None:
         f"{cost['forwards']} batched forwards"
     )
     console.print(table)
+
+
+@boundary
+def stress_table_cmd(
+    results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files of one game (one per policy).")],
+    out: Annotated[Path, typer.Option(help="Markdown file to write.")],
+) -> None:
+    """Tabulate stress results: rows = policies (methods), columns = fault models."""
+    from prcli.io import atomic_write_text
+    from prcli.report.stress_tables import load_results, stress_markdown
+
+    loaded = load_results(results)
+    command = "prcli stress-table " + " ".join(str(p) for p in results) + f" --out {out}"
+    atomic_write_text(out, stress_markdown(loaded, command))
+    console.print(f"wrote {out}")
+
+
+@boundary
+def plot_stress_cmd(
+    results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files named <game>__<policy>__<tag>.json.")],
+    out: Annotated[Path, typer.Option(help="PNG to write.")],
+) -> None:
+    """Ego return vs random-fault probability q and vs adversarial deviation length k, one line per policy."""
+    from prcli.report.stress_tables import load_results, plot_stress
+
+    console.print(f"wrote {plot_stress(load_results(results), out)}")

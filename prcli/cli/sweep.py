@@ -1,8 +1,4 @@
-"""The ``prcli sweep``, ``prcli table`` and ``prcli plot curves`` commands (registered at the end of ``prcli.cli``).
-
-This module does not import :mod:`prcli.cli` at import time (``prcli.cli`` imports it to register the
-commands, wrapping each in ``boundary``); the console is looked up when a command runs.
-"""
+"""``prcli sweep``, ``table``, ``export``, ``plot curves`` and ``plot adversary``: experiment grids and their reports."""
 
 from __future__ import annotations
 
@@ -15,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 
+from prcli.cli.common import console
 from prcli.errors import PrcliError
 
 if TYPE_CHECKING:
@@ -25,12 +22,6 @@ if TYPE_CHECKING:
 
 
 F = TypeVar("F", bound=Callable[..., Any])
-
-
-def _console() -> Console:
-    from prcli.cli import console
-
-    return console
 
 
 class SweepDisplay:
@@ -107,7 +98,6 @@ def sweep_cmd(
     from prcli.experiments.sweep import inspect_run, run_sweep
     from prcli.experiments.sweep_spec import load_sweep
 
-    console = _console()
     sweep = load_sweep(config, runs_dir=runs_dir)
     if dry_run:
         for run in sweep.runs:
@@ -134,7 +124,7 @@ def export_cmd(
     from prcli.report.run_index import export_runs
 
     written = export_runs(runs_dir, out, force=force)
-    _console().print(f"exported {len(written)} file(s) from {runs_dir} to {out}", highlight=False)
+    console.print(f"exported {len(written)} file(s) from {runs_dir} to {out}", highlight=False)
 
 
 def table_cmd(
@@ -159,7 +149,6 @@ def table_cmd(
     command = shlex.join(["prcli", "table", *sys.argv[2:]]) if sys.argv[1:2] == ["table"] else "prcli table"
     tables = [build_table(game, groups, reference=reference, command=command) for game, groups in group_rows(records).items()]
     paths = write_tables(tables, out, formats or ["md", "tex", "csv"], decimals)
-    console = _console()
     for t in tables:
         console.print(to_markdown(t, decimals), highlight=False, markup=False, soft_wrap=True)
     for p in paths:
@@ -193,7 +182,7 @@ def plot_curves_cmd(
     chosen = select_rows(groups, rows)
     suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
     path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
-    _console().print(f"wrote {path}", highlight=False)
+    console.print(f"wrote {path}", highlight=False)
 
 
 def plot_adversary_cmd(
@@ -209,4 +198,4 @@ def plot_adversary_cmd(
     game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, None)
     default = Path("results/figures") / f"{game}_adversary_{probe}.png"
     path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
-    _console().print(f"wrote {path}", highlight=False)
+    console.print(f"wrote {path}", highlight=False)

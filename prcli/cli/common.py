@@ -1,0 +1,57 @@
+"""What every command module shares: the error boundary, the consoles and common options."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import wraps
+from typing import Annotated, Any, TypeVar
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from prcli.errors import PrcliError
+
+console = Console()
+err_console = Console(stderr=True)
+F = TypeVar("F", bound=Callable[..., Any])
+
+GameArg = Annotated[str, typer.Argument(help="A game name in envs/ (see `prcli games`) or a path to a game file.")]
+EgoOpt = Annotated[str, typer.Option("--ego", help="Ego agent, by name or index.")]
+AggOpt = Annotated[str, typer.Option("--aggregate", help="Combine power over co-players: mean | max | sum.")]
+GammaOpt = Annotated[float, typer.Option("--gamma", help="Discount on task reward and power, in (0, 1].")]
+
+
+def boundary(fn: F) -> F:
+    """Turn a :class:`PrcliError` into one line on stderr and exit code 2 (no traceback)."""
+
+    @wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except PrcliError as e:
+            err_console.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
+            raise typer.Exit(code=2) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+def check_gamma(gamma: float) -> float:
+    """A discount in (0, 1], or ``PrcliError``."""
+    if not 0 < gamma <= 1:
+        raise PrcliError(f"gamma must be in (0, 1], got {gamma}")
+    return gamma
+
+
+def config_overrides(**kw: Any) -> dict[str, Any]:
+    """Nested config overrides from CLI options that were given (None = not given)."""
+    out: dict[str, Any] = {}
+    for key, value in kw.items():
+        if value is None:
+            continue
+        node = out
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return out

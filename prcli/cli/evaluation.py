@@ -1,0 +1,132 @@
+"""``prcli eval``, ``render`` and ``strategy``: ground truth of trained, scripted or fixed policies."""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from prcli.cli.common import boundary, console
+from prcli.errors import PrcliError
+
+
+@boundary
+def eval_cmd(
+    run_dir: Annotated[Path | None, typer.Argument(help="A run directory written by `prcli train`.")] = None,
+    env: Annotated[
+        str | None,
+        typer.Option("--env", help="Fixed policies on this game; with a run: its policies in this game."),
+    ] = None,
+    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy.")] = None,
+    lam: Annotated[float | None, typer.Option("--lambda", help="λ for the PR objective (default: the run's).")] = None,
+    episodes: Annotated[int, typer.Option(help="Episodes (the exact evaluator needs one).")] = 1,
+    stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Ground-truth task reward, power on each agent and PR objective (Table 4's columns)."""
+    from prcli.errors import check_lambda
+    from prcli.evaluate.evaluation import evaluate
+    from prcli.io import atomic_write_json
+    from prcli.train.rundir import resolve_actors
+
+    if episodes < 1:
+        raise PrcliError(f"--episodes must be >= 1, got {episodes}")
+    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    lam_value = (cfg.lam if cfg is not None else 0.0) if lam is None else lam
+    aggregate = cfg.aggregate if cfg is not None else "mean"
+    res = evaluate(
+        game, actors, check_lambda(lam_value), deterministic=not stochastic, aggregate=aggregate, episodes=episodes
+    ).to_json()
+    if run_dir is not None:
+        where = "" if cfg is None or game.name == cfg.env else f"{game.name}_"
+        atomic_write_json(run_dir / f"eval_{where}{'stochastic' if stochastic else 'deterministic'}.json", res)
+    if as_json:
+        sys.stdout.write(json.dumps(res) + "\n")
+        return
+    table = Table(
+        "agent",
+        "task reward",
+        "power on agent",
+        "PR objective",
+        "greedy first action",
+        title=f"{game.name}: ground truth ({res['method']}), λ = {res['lambda']:g}",
+    )
+    for a in game.agents:
+        table.add_row(
+            a,
+            f"{res['task_reward_per_agent'][a]:.4g}",
+            f"{res['power'][a]:.4g}",
+            f"{res['pr_objective'][a]:.4g}",
+            res["greedy_actions"][a],
+        )
+    console.print(table)
+
+
+@boundary
+def render_cmd(
+    run_dir: Annotated[Path | None, typer.Argument(help="A run directory written by `prcli train`.")] = None,
+    env: Annotated[str | None, typer.Option("--env", help="Render scripted/fixed policies on this kitchen instead.")] = None,
+    scripted: Annotated[
+        str | None, typer.Option(help="Both chefs play a scripted strategy (assembly_line, one_shared, both_private).")
+    ] = None,
+    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory (default RUN_DIR/render or results/renders/<game>_<strategy>).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed (matters only for stochastic parts).")] = 0,
+) -> None:
+    """An episode as PNG frames + GIF, each frame annotated with the step's ground-truth power on each agent."""
+    from prcli.report.render import render_episode
+    from prcli.train.rundir import resolve_actors
+
+    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    if out is None:
+        out = run_dir / "render" if run_dir is not None else Path("results/renders") / f"{game.name}_{scripted or 'policy'}"
+    summary = render_episode(game, actors, out, aggregate=cfg.aggregate if cfg is not None else "mean", seed=seed)
+    console.print(
+        f"{summary['steps']} frames, task return {summary['task_return']:g}, power {summary['power_total']}; "
+        f"peak power at step {summary['peak_power_step']}: {summary['peak_state']}"
+    )
+    console.print(f"wrote {out}/episode.gif, {out}/frame_*.png, {out}/power.json")
+
+
+@boundary
+def strategy_cmd(
+    path: Annotated[Path, typer.Argument(help="A kitchen run directory, or a directory of runs (a sweep's).")],
+    out: Annotated[Path | None, typer.Option(help="Also write the markdown table here.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object per run.")] = False,
+) -> None:
+    """Kitchens: the strategy each run's determinised chefs play (assembly line / one shared / both private)."""
+    from prcli.evaluate.strategy import read_strategy, strategy_table
+    from prcli.games.overcooked import OvercookedGame
+    from prcli.io import atomic_write_json, atomic_write_text
+    from prcli.report.run_index import find_runs
+    from prcli.train.rundir import load_run_actors
+
+    # any run with saved models: a pilot stopped early has its checkpoint but no eval.json
+    records = [r for r in find_runs(path, finished_only=False) if (r.run_dir / "models").is_dir()]
+    if not records:
+        raise PrcliError(f"no runs with saved models under {path}")
+    readings = []
+    for rec in records:
+        _, game, actors = load_run_actors(rec.run_dir)
+        if not isinstance(game, OvercookedGame):
+            raise PrcliError(f"{rec.run_dir}: strategies are read in kitchens only, not in {game.name!r}")
+        reading = read_strategy(game, actors)
+        atomic_write_json(rec.run_dir / "strategy.json", reading.to_json())
+        readings.append((rec.run_dir.name, rec.display, rec.seed, reading))
+        if as_json:
+            sys.stdout.write(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
+    text = strategy_table(readings)
+    if out is not None:
+        command = shlex.join(["prcli", "strategy", str(path), "--out", str(out)])
+        header = f"# Strategies of the determinised chefs: {path}\n\nRegenerate with `{command}` (needs the runs' models).\n\n"
+        atomic_write_text(out, header + text)
+    if not as_json:
+        sys.stdout.write(text)  # markdown as is: a console would wrap the long rows

@@ -1,0 +1,100 @@
+"""``prcli train`` and ``prcli validate``: training runs, and the small-game grid checked against exact answers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from prcli.cli.common import boundary, config_overrides, console
+from prcli.errors import PrcliError
+
+
+@boundary
+def train_cmd(
+    env: Annotated[str | None, typer.Option("--env", help="Game name in envs/ or path to a game file.")] = None,
+    method: Annotated[str | None, typer.Option("--method", help="baseline | sbpr | prim.")] = None,
+    lam: Annotated[float | None, typer.Option("--lambda", help="λ (PRIM weight; SBPR injection probability).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed for every RNG.")] = None,
+    steps: Annotated[int | None, typer.Option("--steps", help="Env steps per learning agent.")] = None,
+    config: Annotated[Path | None, typer.Option("--config", help="YAML config in configs/ (CLI options override it).")] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Run directory (default results/runs/<env>__<method>__lam<λ>__seed<s>).")
+    ] = None,
+    resume: Annotated[Path | None, typer.Option(help="Continue the interrupted run in this directory.")] = None,
+    no_adversary: Annotated[
+        bool | None, typer.Option("--no-adversary", help="Ablation: exhaustive search instead of a learned adversary.")
+    ] = None,
+    no_adversary_norm: Annotated[
+        bool | None, typer.Option("--no-adversary-norm", help="Ablation: adversary reward without V_i(s).")
+    ] = None,
+    no_value_function: Annotated[
+        bool | None, typer.Option("--no-value-function", help="Ablation (PRIM): rollouts instead of the critic.")
+    ] = None,
+    adversary_action: Annotated[
+        str | None, typer.Option("--adversary-action", help="Ablation: a fixed-action adversary (e.g. INTERACT).")
+    ] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM."""
+    from prcli.errors import unknown_choice
+    from prcli.train.config import default_config_for, load_config
+    from prcli.train.methods import METHODS
+    from prcli.train.rundir import run_name
+    from prcli.train.trainer import resume_run, start_run
+
+    if resume is not None:
+        given = [env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function, adversary_action]
+        if any(v is not None for v in given):
+            raise PrcliError("--resume continues a run with its saved config; drop the other options")
+        final = resume_run(resume, progress=progress)
+        run_dir = resume
+    else:
+        if method is not None and method not in METHODS:
+            raise unknown_choice("method", method, METHODS)
+        if config is None and env is not None and (default := default_config_for(env)) is not None:
+            config = default  # the game's own base config, e.g. configs/close_pot_far_pot.yaml (CNN, DR)
+            console.print(f"using {config} as the base config for {env}")
+        cfg = load_config(
+            config,
+            config_overrides(
+                **{
+                    "env": env,
+                    "method": method,
+                    "lambda": lam,
+                    "seed": seed,
+                    "total_steps": steps,
+                    "ablation.no_adversary": no_adversary,
+                    "ablation.no_adversary_norm": no_adversary_norm,
+                    "ablation.no_value_function": no_value_function,
+                    "ablation.fixed_adversary_action": adversary_action,
+                }
+            ),
+        )
+        from prcli.games import load_game
+
+        load_game(cfg.env)  # fail on an unknown game before creating anything
+        run_dir = out if out is not None else Path("results/runs") / run_name(cfg)
+        final = start_run(cfg, run_dir, progress=progress)
+    console.print_json(data=final)
+    console.print(f"run directory: {run_dir}")
+
+
+@boundary
+def validate_cmd(
+    spec: Annotated[Path, typer.Argument(help="Validation grid (YAML).")] = Path("configs/small_games.yaml"),
+    out: Annotated[Path, typer.Option(help="Markdown report (a .json twin is written beside it).")] = Path(
+        "results/small_games.md"
+    ),
+    runs_dir: Annotated[Path, typer.Option(help="Where the grid's run directories go.")] = Path("results/runs/small_games"),
+) -> None:
+    """Train PRIM/SBPR on the small games and check the learned actions against `prcli solve`."""
+    from prcli.experiments.validation import load_spec, validate, write_report
+
+    rows = validate(load_spec(spec), runs_dir, log=console.print)
+    command = f"prcli validate {spec}" + (f" --out {out}" if out != Path("results/small_games.md") else "")
+    for path in write_report(rows, out, command):
+        console.print(f"wrote {path}")
+    bad = [r for r in rows if not r["match"]]
+    console.print(f"{len(rows) - len(bad)}/{len(rows)} runs match the exact solution")
