@@ -20,8 +20,8 @@ import torch
 from stable_baselines3 import PPO
 
 from prcli.evaluate.rollout import on_policy_trajectory, power_from_branches, rollout_power
-from prcli.exact.actors import Actor, ModelActor, UniformActor, observe
 from prcli.games import Game, load_game
+from prcli.games.actors import Actor, ModelActor, UniformActor, observe
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.networks import policy_kwargs
 

@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from prcli.exact.actors import UniformActor
 from prcli.games import load_game
+from prcli.games.actors import UniformActor
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import SumOfRewardHooks
 from prcli.train.shaping import PenaltyRamp, ShapingReward

@@ -26,8 +26,8 @@ from stable_baselines3 import PPO
 
 from prcli.errors import PrcliError
 from prcli.evaluate.stress import RunPolicies, load_fault_models, select_faults, stress_test
-from prcli.exact.actors import Actor, ModelActor, UniformActor
 from prcli.games import Game, MarkovGame, load_game, random_markov_game
+from prcli.games.actors import Actor, ModelActor, UniformActor
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.networks import policy_kwargs
 from prcli.train.rundir import load_adversaries, load_run_actors

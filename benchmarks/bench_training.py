@@ -42,8 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("PRCLI_ENVS", str(ROOT / "envs"))
 sys.path.insert(0, str(ROOT))
 
-from prcli.exact.actors import GameDefaultActor, ModelActor  # noqa: E402
 from prcli.games import CoinDivisionGame, load_game  # noqa: E402
+from prcli.games.actors import GameDefaultActor, ModelActor  # noqa: E402
 from prcli.train.config import load_config  # noqa: E402
 from prcli.train.ego_vec_env import EgoVecEnv  # noqa: E402
 from prcli.train.methods.prim import PrimPowerReward  # noqa: E402

@@ -570,7 +570,7 @@ def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
 
 
 def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only() -> None:
-    from prcli.exact.actors import FixedActionActor
+    from prcli.games.actors import FixedActionActor
     from prcli.train.shaping import PenaltyRamp
 
     game = load_game("explosion")

@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 
 from prcli.evaluate.evaluation import evaluate
 from prcli.evaluate.rollout import rollout_power
-from prcli.exact.actors import Actor, FixedActionActor
 from prcli.games import MarkovGame, load_game, random_markov_game
+from prcli.games.actors import Actor, FixedActionActor
 
 
 class TabularActor:
@@ -58,7 +58,7 @@ def test_rollout_on_attack_defense_matches_closed_form() -> None:
 
 def test_stochastic_rollouts_estimate_exact_values() -> None:
     game = load_game("coin_division")
-    from prcli.exact.actors import GameDefaultActor
+    from prcli.games.actors import GameDefaultActor
 
     actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in (1, 2, 3)}
     actors[0] = FixedActionActor(game.action_index(0, "0-0-0-0-0-5"), 252)

@@ -15,8 +15,8 @@ from prcli.cli import app
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
 from prcli.evaluate.stress import AdversarialFault, RunPolicies, k_step_power, load_fault_models, select_faults, stress_test
-from prcli.exact.actors import observe
 from prcli.games import Game, MarkovGame, load_game, random_markov_game
+from prcli.games.actors import observe
 
 runner = CliRunner()
 ASSETS = Path(__file__).parent / "assets"

@@ -7,10 +7,10 @@ import pytest
 from stable_baselines3.common.env_checker import check_env
 
 from prcli.errors import PrcliError
-from prcli.exact.actors import Actor, FixedActionActor, GameDefaultActor
 from prcli.exact.policies import fixed_actions
 from prcli.exact.power import ExactPower
 from prcli.games import Game, load_game
+from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor
 from prcli.train.adversary import AdversaryVecEnv
 from prcli.train.ego_env import EgoEnv
 from prcli.train.ego_vec_env import EgoVecEnv

@@ -1,7 +1,7 @@
 """The ``prcli`` command line: a thin shell over the library, every command registered here.
 
 Each command group lives in one module of this package (``games``, ``training``, ``evaluation``,
-``stress``, ``sweep``, ``demo``) and raises :class:`~prcli.errors.PrcliError` on bad input; the
+``stress``, ``sweep``, ``diagnose``, ``demo``) and raises :class:`~prcli.errors.PrcliError` on bad input; the
 shared :func:`~prcli.cli.common.boundary` turns that into one line on stderr and exit code 2.
 """
 
@@ -11,6 +11,7 @@ import typer
 
 from prcli.cli.common import boundary
 from prcli.cli.demo import demo_cmd
+from prcli.cli.diagnose import diagnose_cmd
 from prcli.cli.evaluation import eval_cmd, render_cmd, strategy_cmd
 from prcli.cli.games import check_cmd, equilibrium_cmd, games_cmd, plot_payoffs_cmd, solve_cmd
 from prcli.cli.stress import plot_stress_cmd, stress_cmd, stress_table_cmd
@@ -38,6 +39,7 @@ app.command("demo")(demo_cmd)
 app.command("stress-table")(stress_table_cmd)
 app.command("stress")(stress_cmd)
 app.command("strategy")(strategy_cmd)
+app.command("diagnose")(diagnose_cmd)
 app.command("sweep")(boundary(sweep_cmd))
 app.command("table")(boundary(table_cmd))
 app.command("export")(boundary(export_cmd))

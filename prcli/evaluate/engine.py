@@ -19,8 +19,8 @@ from collections.abc import Hashable, Mapping, Sequence
 
 import numpy as np
 
-from prcli.exact.actors import Actor, observe, sample_actions
 from prcli.exact.power import Aggregate, aggregate_power, one_step_power
+from prcli.games.actors import Actor, observe, sample_actions
 from prcli.games.base import Game
 
 Mode = Hashable  # None (on policy) | ("frozen", j, a) | ("sched", j, ((t, a), ...)) | ("adv"|"learned", i, j, m)

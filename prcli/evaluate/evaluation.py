@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from prcli.errors import PrcliError
-from prcli.exact.actors import Actor, is_determinised, observe
 from prcli.exact.power import Aggregate, ExactPower
+from prcli.games.actors import Actor, is_determinised, observe
 from prcli.games.base import Game
 
 

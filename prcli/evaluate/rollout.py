@@ -20,8 +20,8 @@ from collections.abc import Hashable, Mapping, Sequence
 import numpy as np
 
 from prcli.evaluate.engine import deviation_power
-from prcli.exact.actors import Actor, is_determinised, observe, sample_actions
 from prcli.exact.power import Aggregate, aggregate_power, one_step_power
+from prcli.games.actors import Actor, is_determinised, observe, sample_actions
 from prcli.games.base import Game
 
 

@@ -20,7 +20,7 @@ from typing import cast
 import numpy as np
 
 from prcli.evaluate.rollout import on_policy_trajectory
-from prcli.exact.actors import Actor
+from prcli.games.actors import Actor
 from prcli.games.overcooked import INGREDIENTS, KitchenState, OvercookedGame, Pos, Soup
 
 

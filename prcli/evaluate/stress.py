@@ -37,8 +37,8 @@ from pydantic import Field, ValidationError
 from prcli.configs import Strict, find_config, format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.evaluate.engine import BranchEngine, Mode, deviation_power
-from prcli.exact.actors import Actor
 from prcli.exact.power import Aggregate, aggregate_power
+from prcli.games.actors import Actor
 from prcli.games.base import Game
 from prcli.io import read_yaml_mapping
 

@@ -1,4 +1,4 @@
-"""Scripted Overcooked chefs: the paper's three Close-Pot-Far-Pot strategies (Sec. 7.2) as :class:`~prcli.exact.actors.Actor` s.
+"""Scripted Overcooked chefs: the paper's three Close-Pot-Far-Pot strategies (Sec. 7.2) as :class:`~prcli.games.actors.Actor` s.
 
 | strategy | onion chef (``player_0``) | tomato chef (``player_1``) | soups in 105 steps (cook time 4) |
 |---|---|---|---|
@@ -22,7 +22,7 @@ from typing import Literal, NamedTuple, cast
 import numpy as np
 
 from prcli.errors import PrcliError
-from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.games.actors import Actor, observe, sample_actions
 from prcli.games.overcooked import DIRECTIONS, Item, KitchenState, OvercookedGame, Pos, Soup, ingredients_of
 
 Role = Literal["cook", "supplier", "server"]

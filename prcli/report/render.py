@@ -16,8 +16,8 @@ import numpy as np
 
 from prcli.errors import PrcliError
 from prcli.evaluate.rollout import episode_power
-from prcli.exact.actors import Actor
 from prcli.exact.power import Aggregate
+from prcli.games.actors import Actor
 from prcli.games.base import Game
 from prcli.io import atomic_write, atomic_write_json
 

@@ -17,11 +17,10 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from prcli.exact.actors import Actor, observe, sample_actions
 from prcli.exact.power import one_step_power
+from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.games.base import Game
 from prcli.train.state_buffer import StateBuffer
-from prcli.train.values import ValueFn
 
 
 class AdversaryVecEnv(VecEnv):

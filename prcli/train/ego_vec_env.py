@@ -1,7 +1,7 @@
 """A vector of one game seen by one ego agent: the single-agent env that SB3 PPO trains.
 
 Co-players act with their current policies, queried with one batched forward per vector step
-(:mod:`prcli.exact.actors`). Methods plug in through the two hooks of :mod:`prcli.train.hooks` (an
+(:mod:`prcli.games.actors`). Methods plug in through the two hooks of :mod:`prcli.train.hooks` (an
 action hook before the joint step, a reward hook after it), so this loop is written once.
 
 ``info["task_reward"]`` always carries the ego's task reward, and ``info["episode"]`` the episode's
@@ -18,7 +18,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.games.actors import Actor, observe, sample_actions
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.state_buffer import StateBuffer

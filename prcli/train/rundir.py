@@ -8,8 +8,8 @@ import yaml
 from stable_baselines3 import PPO
 
 from prcli.errors import PrcliError
-from prcli.exact.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor
 from prcli.games import Game, load_game
+from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor
 from prcli.train.config import TrainConfig, load_config
 
 

@@ -15,7 +15,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
-from prcli.exact.actors import observe
+from prcli.games.actors import observe
 from prcli.games.base import Game
 
 

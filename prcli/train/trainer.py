@@ -25,8 +25,8 @@ from tqdm.auto import tqdm
 
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
-from prcli.exact.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, observe
 from prcli.games import Game, load_game
+from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn, observe
 from prcli.io import atomic_write_json, atomic_write_text
 from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adversary_agreement
 from prcli.train.config import PPOConfig, TrainConfig, load_config
@@ -37,7 +37,7 @@ from prcli.train.networks import policy_kwargs
 from prcli.train.shaping import PenaltyRamp, ShapingReward
 from prcli.train.state_buffer import StateBuffer
 from prcli.train.task_value import TaskValueNet, TaskValueTraining
-from prcli.train.values import CriticValue, RolloutValue, ValueFn
+from prcli.train.values import CriticValue, RolloutValue
 
 
 def seed_everything(seed: int) -> None:

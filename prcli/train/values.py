@@ -3,22 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Protocol
 
 import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.games.actors import Actor, observe, sample_actions
 from prcli.games.base import Game
-
-
-class ValueFn(Protocol):
-    """Batched ``V_ego(s)``; terminal states are worth 0."""
-
-    def values(self, states: Sequence[Hashable]) -> np.ndarray:
-        """One value per state, in a single batched computation."""
-        ...
 
 
 class CriticValue:

@@ -19,10 +19,9 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from prcli.exact.actors import Actor
+from prcli.games.actors import Actor, ValueFn
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
-from prcli.train.values import ValueFn
 
 if TYPE_CHECKING:
     from prcli.train.config import TrainConfig

@@ -12,11 +12,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from prcli.errors import check_lambda
-from prcli.exact.actors import Actor, observe, sample_actions
 from prcli.exact.power import Aggregate, aggregate_power, one_step_power
+from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.methods.base import EgoContext, Method
-from prcli.train.values import ValueFn
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from prcli.errors import check_lambda
-from prcli.exact.actors import Actor, observe, sample_actions
+from prcli.games.actors import Actor, observe, sample_actions
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.methods.base import EgoContext, Method
 

@@ -1,8 +1,10 @@
-"""Batched action distributions for co-players, adversaries and evaluation.
+"""Batched action distributions (actors) and batched values (value functions) over a game's states.
 
 An :class:`Actor` maps a batch of states (and the acting agent's observations of them) to action
 probabilities in ONE call — for an SB3 model that is one forward pass for the whole vector of envs,
 which is what keeps training close to SB3's own speed (per-env ``model.predict`` is ~3× slower).
+A :class:`ValueFn` does the same for continuation values ``V_i(s)`` (a critic, a task-value net,
+rollouts, or exact values in tests).
 """
 
 from __future__ import annotations
@@ -102,3 +104,11 @@ def observe(game: Game, states: Sequence[Hashable], agent: int) -> np.ndarray:
     if not states:
         return np.zeros((0, *game.observation_shape(agent)), dtype=np.float32)
     return np.stack([game.observation(s, agent) for s in states])
+
+
+class ValueFn(Protocol):
+    """Batched ``V_ego(s)``; terminal states are worth 0."""
+
+    def values(self, states: Sequence[Hashable]) -> np.ndarray:
+        """One value per state, in a single batched computation."""
+        ...

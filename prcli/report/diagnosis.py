@@ -1,0 +1,157 @@
+"""Summaries and the JSON of a :class:`prcli.evaluate.diagnose.Diagnosis` (``prcli diagnose --json``).
+
+The JSON is ``{"run", "lambda", "episode": [...], "summary": {agent: {...}}, "samples": {...}}``; the
+episode rows and the per-agent summary have exactly the fields of issue 13, and everything else — the
+sampled states, their summaries by source, the split by time left, the catastrophic steps and the setup —
+lives in ``samples``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from prcli.evaluate.diagnose import Diagnosis, StepRow
+
+CATASTROPHE = 0.5  # a step is catastrophic when the true power is at least this fraction of the return-to-go
+TIME_BINS = 5  # equal-width bins of the time left, for the time-blind decomposition
+
+
+def _num(x: float) -> float | None:
+    """A JSON number, None for NaN/inf (``json`` would write ``NaN``)."""
+    return round(float(x), 10) + 0.0 if math.isfinite(x) else None
+
+
+def spearman(x: Sequence[float], y: Sequence[float]) -> float:
+    """Spearman rank correlation; NaN for fewer than 3 points or a constant series."""
+    if len(x) < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return float("nan")
+    from scipy.stats import spearmanr
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return float(spearmanr(x, y).statistic)
+
+
+def agreement(rows: Sequence[StepRow]) -> float | None:
+    """Fraction of (step, co-player) pairs whose adversary action is a true worst action (ties count); None without."""
+    hits = [h for r in rows if r.adversary_is_worst is not None for h in r.adversary_is_worst.values()]
+    return float(np.mean(hits)) if hits else None
+
+
+def _names(actions: dict[str, str] | None) -> str | dict[str, str] | None:
+    """One co-player: its action name; several: ``{co-player: action}``."""
+    if actions is None:
+        return None
+    return next(iter(actions.values())) if len(actions) == 1 else dict(actions)
+
+
+def stats(rows: Sequence[StepRow]) -> dict[str, Any]:
+    """Sums, means, ratio estimate/truth, Spearman and agreement of a set of rows (one agent)."""
+    t = [r.true_power for r in rows]
+    e = [r.estimated_power for r in rows]
+    x = [r.exhaustive_estimate for r in rows]
+    ts, es = float(np.sum(t)), float(np.sum(e))
+    return {
+        "n": len(rows),
+        "true_sum": _num(ts),
+        "estimated_sum": _num(es),
+        "exhaustive_sum": _num(float(np.sum(x))),
+        "true_mean": _num(float(np.mean(t))) if rows else None,
+        "estimated_mean": _num(float(np.mean(e))) if rows else None,
+        "exhaustive_mean": _num(float(np.mean(x))) if rows else None,
+        "ratio": _num(es / ts) if ts > 0 else None,
+        "spearman": _num(spearman(t, e)),
+        "spearman_exhaustive": _num(spearman(t, x)),
+        "adversary_agreement": agreement(rows),
+    }
+
+
+def by_agent(rows: Sequence[StepRow], agents: Sequence[str]) -> dict[str, list[StepRow]]:
+    """Rows grouped by ego name (egos without rows get an empty list)."""
+    return {a: [r for r in rows if r.agent == a] for a in agents}
+
+
+def summary(diag: Diagnosis) -> dict[str, dict[str, Any]]:
+    """The episode's per-agent summary, exactly the issue's five fields."""
+    keys = ("true_sum", "estimated_sum", "exhaustive_sum", "spearman", "adversary_agreement")
+    return {a: {k: v for k, v in stats(rows).items() if k in keys} for a, rows in by_agent(diag.episode, _egos(diag)).items()}
+
+
+def time_bins(horizon: int, bins: int = TIME_BINS) -> list[tuple[int, int]]:
+    """Half-open ``[lo, hi)`` ranges of the time left ``T - t`` (1..T), ``bins`` of near-equal width."""
+    edges = np.unique(np.linspace(1, horizon + 1, min(bins, horizon) + 1).round().astype(int))
+    return [(int(lo), int(hi)) for lo, hi in zip(edges[:-1], edges[1:], strict=True)]
+
+
+def by_time_left(diag: Diagnosis) -> dict[str, list[dict[str, Any]]]:
+    """Per agent and time-left bin: the episode's and the samples' truth and estimate (the time-blind split)."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    for agent in _egos(diag):
+        out[agent] = []
+        for lo, hi in time_bins(diag.game.horizon):
+            cell: dict[str, Any] = {"time_left": [lo, hi - 1]}
+            for name, rows in (("episode", diag.episode), ("samples", diag.samples)):
+                sel = [r for r in rows if r.agent == agent and lo <= r.time_left < hi]
+                s = stats(sel)
+                cell[name] = {k: s[k] for k in ("n", "true_mean", "estimated_mean", "exhaustive_mean", "ratio")}
+            out[agent].append(cell)
+    return out
+
+
+def catastrophic_steps(diag: Diagnosis, frac: float = CATASTROPHE) -> dict[str, list[int]]:
+    """Episode steps whose true power is ≥ ``frac`` × the ego's true return-to-go (Fig. 3b-type deviations)."""
+    return {
+        a: [r.t for r in rows if r.true_power > 0 and r.true_power >= frac * r.return_to_go]
+        for a, rows in by_agent(diag.episode, _egos(diag)).items()
+    }
+
+
+def _egos(diag: Diagnosis) -> list[str]:
+    return [diag.game.agents[i] for i in diag.egos]
+
+
+def _row_json(r: StepRow, *, sample: bool) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "t": r.t,
+        "agent": r.agent,
+        "true_power": _num(r.true_power),
+        "estimated_power": _num(r.estimated_power),
+        "exhaustive_estimate": _num(r.exhaustive_estimate),
+        "adversary_action": _names(r.adversary_action),
+        "worst_action": _names(r.worst_action),
+    }
+    if sample:
+        out |= {"source": r.source, "time_left": r.time_left, "return_to_go": _num(r.return_to_go), "state": r.state}
+    return out
+
+
+def to_json(diag: Diagnosis) -> dict[str, Any]:
+    """The object ``prcli diagnose --json`` prints."""
+    sources = sorted({r.source for r in diag.samples})
+    return {
+        "run": diag.run,
+        "lambda": diag.lam,
+        "episode": [_row_json(r, sample=False) for r in diag.episode],
+        "summary": summary(diag),
+        "samples": {
+            "setup": dict(diag.setup),
+            "sources": {s: sum(r.source == s and r.agent == _egos(diag)[0] for r in diag.samples) for s in sources},
+            "states": [_row_json(r, sample=True) for r in diag.samples],
+            "summary": {
+                a: {s: stats([r for r in rows if r.source == s]) for s in sources}
+                for a, rows in by_agent(diag.samples, _egos(diag)).items()
+            },
+            "episode_summary": {a: stats(rows) for a, rows in by_agent(diag.episode, _egos(diag)).items()},
+            "episode_return_to_go": {
+                a: [_num(r.return_to_go) for r in rows] for a, rows in by_agent(diag.episode, _egos(diag)).items()
+            },
+            "catastrophic_steps": catastrophic_steps(diag),
+            "catastrophe_fraction": CATASTROPHE,
+            "by_time_left": by_time_left(diag),
+        },
+    }
