@@ -13,6 +13,7 @@ from rich.table import Table
 
 from prcli.cli.common import boundary, console
 from prcli.errors import PrcliError
+from prcli.train.rundir import RunDir
 
 
 @boundary
@@ -44,8 +45,8 @@ def eval_cmd(
         game, actors, check_lambda(lam_value), deterministic=not stochastic, aggregate=aggregate, episodes=episodes
     ).to_json()
     if run_dir is not None:
-        where = "" if cfg is None or game.name == cfg.env else f"{game.name}_"
-        atomic_write_json(run_dir / f"eval_{where}{'stochastic' if stochastic else 'deterministic'}.json", res)
+        other_game = None if cfg is None or game.name == cfg.env else game.name
+        atomic_write_json(RunDir(run_dir).eval_variant(other_game, stochastic), res)
     if as_json:
         sys.stdout.write(json.dumps(res) + "\n")
         return
@@ -110,7 +111,7 @@ def strategy_cmd(
     from prcli.train.rundir import load_run_actors
 
     # any run with saved models: a pilot stopped early has its checkpoint but no eval.json
-    records = [r for r in find_runs(path, finished_only=False) if (r.run_dir / "models").is_dir()]
+    records = [r for r in find_runs(path, finished_only=False) if RunDir(r.run_dir).has_models]
     if not records:
         raise PrcliError(f"no runs with saved models under {path}")
     readings = []
@@ -119,7 +120,7 @@ def strategy_cmd(
         if not isinstance(game, OvercookedGame):
             raise PrcliError(f"{rec.run_dir}: strategies are read in kitchens only, not in {game.name!r}")
         reading = read_strategy(game, actors)
-        atomic_write_json(rec.run_dir / "strategy.json", reading.to_json())
+        atomic_write_json(RunDir(rec.run_dir).strategy, reading.to_json())
         readings.append((rec.run_dir.name, rec.display, rec.seed, reading))
         if as_json:
             sys.stdout.write(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")

@@ -12,6 +12,7 @@ from prcli.errors import PrcliError
 from prcli.evaluate.diagnose import Diagnosis, diagnose
 from prcli.games.actors import Actor, ModelActor, ValueFn
 from prcli.games.base import Game
+from prcli.train.rundir import RunDir, adversary_model_name
 
 
 def load_run_values(
@@ -31,7 +32,7 @@ def load_run_values(
             from prcli.train.task_value import TaskValueNet
 
             net = TaskValueNet(game, i, cfg.network.hidden, gamma=cfg.ppo.gamma)
-            path = run_dir / "models" / f"task_value_{game.agents[i]}.pt"
+            path = RunDir(run_dir).task_value(game.agents[i])
             try:
                 net.net.load_state_dict(torch.load(path))
             except (OSError, RuntimeError, ValueError) as e:
@@ -51,12 +52,13 @@ def load_run_adversaries(run_dir: Path, cfg: Any, game: Game, egos: Sequence[int
     from prcli.train.rundir import load_adversaries
 
     pairs = [(i, j) for i in egos for j in range(game.num_agents) if j != i]
-    if cfg.method == "baseline" or cfg.ablation.no_adversary:
+    if not cfg.uses_adversary and cfg.ablation.fixed_adversary_action is None:
         return None
     if (fixed := cfg.ablation.fixed_adversary_action) is not None:
         return {(i, j): FixedActionActor(game.action_index(j, fixed), game.num_actions(j)) for i, j in pairs}
     learned = load_adversaries(run_dir, game)
-    missing = [f"adversary_{game.agents[j]}_vs_{game.agents[i]}.zip" for i, j in pairs if (i, j) not in learned]
+    names = {(i, j): adversary_model_name(game.agents[j], game.agents[i]) for i, j in pairs}
+    missing = [RunDir(run_dir).model(names[p]).name for p in pairs if p not in learned]
     if missing:
         raise PrcliError(f"{run_dir}: a {cfg.method} run without its learned adversary ({missing[0]} missing in models/)")
     return {p: learned[p] for p in pairs}

@@ -28,6 +28,7 @@ from prcli.errors import PrcliError, unknown_choice
 from prcli.experiments.sweep_spec import RunSpec, Sweep
 from prcli.io import atomic_write_json
 from prcli.train.config import TrainConfig, load_config
+from prcli.train.rundir import RunDir
 
 BACKENDS = ("local", "ray")
 FAILED, RUNNING, ROW_FILE, SWEEP_FILE = "failed.json", "running.json", "sweep_row.json", "sweep.json"
@@ -141,13 +142,13 @@ def _config_diff(saved: TrainConfig, wanted: TrainConfig) -> list[str]:
 def inspect_run(run: RunSpec) -> tuple[Literal["new", "interrupted", "finished", "conflict"], str]:
     """What the run directory holds, and for a conflict the error message."""
     d = run.run_dir
-    finished = (d / "eval.json").exists()
-    if not (d / "config.yaml").exists():
+    finished = RunDir(d).is_finished
+    if not RunDir(d).is_run:
         if finished:
             return "conflict", f"{d} has eval.json but no config.yaml; move it away or choose another --runs-dir"
         return "new", ""
     try:
-        saved = load_config(d / "config.yaml")
+        saved = load_config(RunDir(d).config)
     except PrcliError as e:
         return "conflict", f"{d}: unreadable saved config ({e})"
     diff = _config_diff(saved, run.config)
@@ -164,7 +165,7 @@ def _saved_elapsed(run_dir: Path) -> float | None:
     import json
 
     try:
-        return float(json.loads((run_dir / "eval.json").read_text())["training"]["elapsed_s"])
+        return float(json.loads(RunDir(run_dir).eval.read_text())["training"]["elapsed_s"])
     except (OSError, ValueError, KeyError, TypeError):
         return None
 

@@ -19,6 +19,7 @@ import yaml
 
 from prcli.errors import PrcliError
 from prcli.io import atomic_write
+from prcli.train.rundir import RunDir
 
 RUN_DIR = re.compile(r"^(?P<row>.+)__lam(?P<lam>[^_]+)__seed(?P<seed>-?\d+)$")
 
@@ -61,7 +62,7 @@ def _read_json(path: Path) -> dict[str, Any] | None:
 
 def _config_env(run_dir: Path) -> str | None:
     try:
-        data = yaml.safe_load((run_dir / "config.yaml").read_text())
+        data = yaml.safe_load(RunDir(run_dir).config.read_text())
     except (OSError, yaml.YAMLError):
         return None
     return str(data["env"]) if isinstance(data, dict) and "env" in data else None
@@ -75,8 +76,8 @@ def _number(x: Any) -> float | None:
 
 
 def _record(run_dir: Path) -> RunRecord:
-    final = _read_json(run_dir / "eval.json")
-    meta = _read_json(run_dir / "sweep_row.json") or {}
+    final = _read_json(RunDir(run_dir).eval)
+    meta = _read_json(RunDir(run_dir).sweep_row) or {}
     m = RUN_DIR.match(run_dir.name)
     row = str(meta.get("row") or (m["row"] if m else run_dir.name))
     env = meta.get("game") or _config_env(run_dir)
@@ -91,7 +92,8 @@ def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecor
     """Every run directory under ``results_dir`` (recursively): finished ones, or any with ``metrics.jsonl``."""
     if not results_dir.is_dir():
         raise PrcliError(f"results directory {str(results_dir)!r} does not exist")
-    markers = ["eval.json"] if finished_only else ["eval.json", "metrics.jsonl"]
+    layout = RunDir(results_dir)  # the file names of a run directory
+    markers = [layout.eval.name] if finished_only else [layout.eval.name, layout.metrics.name]
     dirs = sorted({p.parent for name in markers for p in results_dir.rglob(name) if p.is_file()})
     return [_record(d) for d in dirs]
 

@@ -21,6 +21,7 @@ from matplotlib.ticker import EngFormatter  # noqa: E402
 from prcli.errors import PrcliError  # noqa: E402
 from prcli.io import atomic_write  # noqa: E402
 from prcli.report.run_index import RowRuns, RunRecord  # noqa: E402
+from prcli.train.rundir import RunDir
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class Curve:
 
 def metric_rows(record: RunRecord) -> list[dict[str, Any]]:
     """The rows of a run's ``metrics.jsonl`` (none if absent), skipping a line cut by a killed run."""
-    path = record.run_dir / "metrics.jsonl"
+    path = RunDir(record.run_dir).metrics
     rows = []
     for line in path.read_text().splitlines() if path.is_file() else []:
         try:

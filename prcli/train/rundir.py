@@ -1,7 +1,23 @@
-"""Run directories: naming, loading their config and policies for evaluation."""
+"""Run directories: the one module that knows their layout, their names and how to load what is in them.
+
+A run directory written by ``prcli train`` (or a sweep) holds::
+
+    config.yaml         the resolved TrainConfig (``lambda`` spelled out); its presence makes it a run
+    models/             the last checkpoint, swapped in atomically (models.tmp → models, models.old kept
+                        for the instant between the two renames): agent_<agent>.zip,
+                        adversary_<coplayer>_vs_<ego>.zip, task_value_<agent>.pt, state.json
+    logs/<model>/       SB3's progress.csv and TensorBoard events, one directory per model
+    metrics.jsonl       one row per iteration (training returns, power estimates, evaluations, timing)
+    eval.json           the final ground-truth evaluation; its presence makes the run finished
+    eval_*.json, strategy.json, render/, sweep_row.json
+                        what later commands (``prcli eval``, ``strategy``, ``render``, ``sweep``) add
+
+Every module that reads or writes one of these goes through :class:`RunDir`.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
@@ -13,6 +29,88 @@ from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelA
 from prcli.train.config import TrainConfig, load_config
 
 
+@dataclass(frozen=True)
+class RunDir:
+    """The paths of one run directory (nothing is read or created by building one)."""
+
+    path: Path
+
+    @property
+    def config(self) -> Path:
+        return self.path / "config.yaml"
+
+    @property
+    def eval(self) -> Path:
+        return self.path / "eval.json"
+
+    @property
+    def metrics(self) -> Path:
+        return self.path / "metrics.jsonl"
+
+    @property
+    def models(self) -> Path:
+        return self.path / "models"
+
+    @property
+    def models_tmp(self) -> Path:
+        return self.path / "models.tmp"
+
+    @property
+    def models_old(self) -> Path:
+        return self.path / "models.old"
+
+    @property
+    def strategy(self) -> Path:
+        return self.path / "strategy.json"
+
+    @property
+    def sweep_row(self) -> Path:
+        return self.path / "sweep_row.json"
+
+    def logs(self, model_name: str) -> Path:
+        """SB3's log directory of one model."""
+        return self.path / "logs" / model_name
+
+    def model(self, model_name: str, models: Path | None = None) -> Path:
+        """A saved model's zip in ``models/`` (or another checkpoint directory)."""
+        return (models or self.models) / f"{model_name}.zip"
+
+    def task_value(self, agent: str, models: Path | None = None) -> Path:
+        """A task-value net's weights (``power_value: task``)."""
+        return (models or self.models) / f"task_value_{agent}.pt"
+
+    def state(self, models: Path | None = None) -> Path:
+        """The trainer state of a checkpoint (iteration, step counts, elapsed time)."""
+        return (models or self.models) / "state.json"
+
+    def eval_variant(self, game: str | None, stochastic: bool) -> Path:
+        """``prcli eval``'s output: ``eval_[<game>_]{deterministic,stochastic}.json``."""
+        where = f"{game}_" if game else ""
+        return self.path / f"eval_{where}{'stochastic' if stochastic else 'deterministic'}.json"
+
+    @property
+    def is_run(self) -> bool:
+        return self.config.is_file()
+
+    @property
+    def is_finished(self) -> bool:
+        return self.eval.is_file()
+
+    @property
+    def has_models(self) -> bool:
+        return self.models.is_dir()
+
+
+def agent_model_name(agent: str) -> str:
+    """The name of an agent's model (its zip in ``models/`` and its ``logs/`` directory)."""
+    return f"agent_{agent}"
+
+
+def adversary_model_name(coplayer: str, ego: str) -> str:
+    """The name of the adversary that plays ``coplayer`` against ``ego``."""
+    return f"adversary_{coplayer}_vs_{ego}"
+
+
 def run_name(cfg: TrainConfig) -> str:
     """``{env}__{method}__lam{λ}__seed{seed}`` (CleanRL-style, stable across sessions)."""
     return f"{Path(cfg.env).stem}__{cfg.method}__lam{cfg.lam:g}__seed{cfg.seed}"
@@ -22,7 +120,7 @@ def load_run_config(run_dir: Path) -> TrainConfig:
     """The resolved config of a run directory (``PrcliError`` if missing or corrupt)."""
     if not run_dir.is_dir():
         raise PrcliError(f"run directory {str(run_dir)!r} does not exist")
-    path = run_dir / "config.yaml"
+    path = RunDir(run_dir).config
     if not path.is_file():
         raise PrcliError(f"{run_dir} is not a prcli run directory (no config.yaml)")
     try:
@@ -39,7 +137,7 @@ def load_run_actors(run_dir: Path) -> tuple[TrainConfig, Game, dict[int, Actor]]
     actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
     for i in learners:
-        path = run_dir / "models" / f"agent_{game.agents[i]}.zip"
+        path = RunDir(run_dir).model(agent_model_name(game.agents[i]))
         if not path.is_file():
             raise PrcliError(f"{run_dir}: no saved model for {game.agents[i]} ({path.name} missing); the run never checkpointed")
         try:
@@ -118,7 +216,7 @@ def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
     out: dict[tuple[int, int], Actor] = {}
     for i, ego in enumerate(game.agents):
         for j, cop in enumerate(game.agents):
-            path = run_dir / "models" / f"adversary_{cop}_vs_{ego}.zip"
+            path = RunDir(run_dir).model(adversary_model_name(cop, ego))
             if i == j or not path.is_file():
                 continue
             try:
