@@ -1,0 +1,62 @@
+"""SB3 callbacks of the alternating trainer: run-long schedules, and the ego's task reward and power estimate per step."""
+
+from __future__ import annotations
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+
+class EntropySchedule(BaseCallback):
+    """Linear entropy-coefficient (and, optionally, learning-rate) schedules over the whole run.
+
+    SB3's own schedules restart with every ``learn`` call, i.e. every phase of the alternation, so the
+    trainer drives both from the model's total step count instead (the paper lengthened the entropy
+    schedule for SBPR).
+    """
+
+    def __init__(self, start: float, final: float | None, total_steps: int, lr: tuple[float, float | None] = (0.0, None)) -> None:
+        super().__init__()
+        self.start, self.final, self.total = start, final, total_steps
+        self.lr_start, self.lr_final = lr
+
+    def _on_rollout_start(self) -> None:
+        frac = min(1.0, self.model.num_timesteps / max(1, self.total))
+        if self.final is not None:
+            self.model.ent_coef = self.start + (self.final - self.start) * frac  # type: ignore[attr-defined]
+        if self.lr_final is not None:
+            lr = self.lr_start + (self.lr_final - self.lr_start) * frac
+            self.model.lr_schedule = lambda _progress: lr  # read by SB3's _update_learning_rate in train()
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class EgoStats(BaseCallback):
+    """Collect the ego's task reward and power estimate per step; log them under ``power/``."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.task: list[float] = []
+        self.power: list[float] = []
+        self.returns: list[float] = []
+
+    def _on_step(self) -> bool:
+        for info in self.locals["infos"]:
+            self.task.append(info["task_reward"])
+            self.power.append(info["power_estimate"])
+            if "episode" in info:
+                self.returns.append(info["episode"]["r"])
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.power:
+            self.logger.record("power/estimate_mean", float(np.mean(self.power[-2048:])))
+
+    def take(self) -> dict[str, float]:
+        """Means since the last call, then reset."""
+        out = {
+            "task_return": float(np.mean(self.returns)) if self.returns else float("nan"),
+            "power_estimate": float(np.mean(self.power)) if self.power else float("nan"),
+        }
+        self.task, self.power, self.returns = [], [], []
+        return out
