@@ -65,3 +65,32 @@ def test_stochastic_rollouts_estimate_exact_values() -> None:
     exact = evaluate(game, actors, 0.1, deterministic=False, method="exact")
     mc = evaluate(game, actors, 0.1, deterministic=False, method="rollout", episodes=400, seed=3)
     assert mc.task_reward_per_agent["P0"] == pytest.approx(exact.task_reward_per_agent["P0"], rel=0.1)
+
+
+def test_stochastic_power_brackets_the_exact_power_of_stochastic_policies() -> None:
+    """Plug-in (biased high) and cross-fitted (biased low) estimates bracket Def. 1's expectation."""
+    from prcli.evaluate.stochastic import stochastic_power
+    from prcli.games.actors import GameDefaultActor
+
+    game = load_game("two_step_trust")
+    actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+    exact = evaluate(game, actors, 0.0, deterministic=False, method="exact")
+    est = stochastic_power(game, actors, episodes=300, samples=16, seed=1)
+    for i, a in enumerate(game.agents):
+        truth = exact.power[a]
+        plug, cross = est.power_plugin[:, i].mean(), est.power_crossfit[:, i].mean()
+        assert cross <= plug
+        slack = 3 * est.power_plugin[:, i].std() / np.sqrt(est.episodes) + 1e-9
+        assert cross - slack <= truth <= plug + slack, (a, cross, truth, plug)
+        assert est.task[:, i].mean() == pytest.approx(
+            exact.task_reward_per_agent[a], abs=4 * est.task[:, i].std() / np.sqrt(300) + 1e-9
+        )
+
+
+def test_stochastic_power_rejects_odd_samples() -> None:
+    from prcli.errors import PrcliError
+    from prcli.evaluate.stochastic import stochastic_power
+
+    game = load_game("two_step_trust")
+    with pytest.raises(PrcliError, match="even"):
+        stochastic_power(game, {}, samples=3)

@@ -28,6 +28,14 @@ def eval_cmd(
     lam: Annotated[float | None, typer.Option("--lambda", help="λ for the PR objective (default: the run's).")] = None,
     episodes: Annotated[int, typer.Option(help="Episodes (the exact evaluator needs one).")] = 1,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
+    samples: Annotated[
+        int,
+        typer.Option(
+            "--samples",
+            help="With --stochastic on a rollout-evaluated game: rollouts per value (even, >= 2) for the bracketing "
+            "estimator with 95% CIs (prcli/evaluate/stochastic.py); 1 = one rollout per branch (biased high).",
+        ),
+    ] = 1,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Ground-truth task reward, power on each agent and PR objective (Table 4's columns)."""
@@ -41,9 +49,16 @@ def eval_cmd(
     cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
     lam_value = (cfg.lam if cfg is not None else 0.0) if lam is None else lam
     aggregate = cfg.aggregate if cfg is not None else "mean"
+    if samples != 1 and not (stochastic and not game.enumerable):
+        raise PrcliError("--samples applies to --stochastic evaluation by rollouts (games that are not enumerable)")
     res = evaluate(
         game, actors, check_lambda(lam_value), deterministic=not stochastic, aggregate=aggregate, episodes=episodes
     ).to_json()
+    if samples != 1:
+        from prcli.evaluate.stochastic import stochastic_power
+
+        est = stochastic_power(game, actors, episodes=episodes, samples=samples, aggregate=aggregate).to_json()
+        res["stochastic"] = est  # the bracketing estimate beside the one-rollout-per-branch numbers above
     if run_dir is not None:
         other_game = None if cfg is None or game.name == cfg.env else game.name
         atomic_write_json(RunDir(run_dir).eval_variant(other_game, stochastic), res)
@@ -67,6 +82,19 @@ def eval_cmd(
             res["greedy_actions"][a],
         )
     console.print(table)
+    if "stochastic" in res:
+        est = res["stochastic"]
+        extra = Table(
+            "agent",
+            "task reward",
+            "power (plug-in, high)",
+            "power (cross-fitted, low)",
+            title=f"stochastic policies: {est['episodes']} episodes × {est['samples']} rollouts per value, ± 95% CI",
+        )
+        for a in game.agents:
+            cells = [est[k][a] for k in ("task_reward", "power_plugin", "power_crossfit")]
+            extra.add_row(a, *(f"{c['mean']:.4g} ± {c['ci95']:.2g}" for c in cells))
+        console.print(extra)
 
 
 @boundary
