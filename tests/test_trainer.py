@@ -163,3 +163,15 @@ def test_time_budget_stops_early_and_evaluates(tmp_path: Path) -> None:
     assert out["training"]["stopped"] == "time_budget"
     assert out["training"]["iterations"] == 1  # the first iteration always runs, then the budget is spent
     assert out["greedy_actions"]["player_0"] in {"X", "Y", "Z"}
+
+
+def test_dr_schedule_reaches_every_env(tmp_path: Path) -> None:
+    """dr_prob → dr_prob_final linearly over the iterations, in the agents' and the adversaries' envs."""
+    cfg = _cfg(env="two_step_trust", method="prim", dr_prob=1.0, dr_prob_final=0.0)
+    assert [cfg.dr_prob_at(k) for k in range(cfg.iterations)] == [1.0, 0.5, 0.0]
+    trainer = AlternatingTrainer(cfg, tmp_path / "run", progress=False)
+    trainer.train()
+    rows = [json.loads(line) for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert [r["train/dr_prob"] for r in rows] == [1.0, 0.5, 0.0]
+    envs = [m.get_env() for m in [*trainer.agents.values(), *trainer.adversaries.values()]]
+    assert len(envs) == 4 and all(e.dr_prob == 0.0 for e in envs)  # type: ignore[union-attr]

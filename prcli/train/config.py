@@ -63,6 +63,13 @@ class TrainConfig(Strict):
     n_envs: int = Field(8, ge=1, description="Vectorised envs per agent (DummyVecEnv-style, one process).")
     learners: list[str] | None = Field(None, description="Agents that learn; others follow the game file's policy. None = all.")
     dr_prob: float = Field(0.0, ge=0, le=1, description="Probability of a domain-randomised episode start.")
+    dr_prob_final: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="DR probability in the last iteration (linear schedule from dr_prob over the iterations, for the "
+        "agents' and the adversaries' episodes); None = dr_prob throughout.",
+    )
     aggregate: Literal["mean", "max", "sum"] = Field("mean", description="Power aggregation over co-players.")
     adversary_sampling: Literal["greedy", "sample"] = Field(
         "greedy", description="How PRIM's counterfactual and SBPR's injection use the adversary: its argmax or a draw."
@@ -118,6 +125,13 @@ class TrainConfig(Strict):
     def iterations(self) -> int:
         """Number of alternation iterations implied by ``total_steps`` (derived, never written back)."""
         return max(1, -(-self.total_steps // self.phase_steps))
+
+    def dr_prob_at(self, iteration: int) -> float:
+        """The DR probability of (0-based) ``iteration`` under the schedule."""
+        if self.dr_prob_final is None or self.iterations <= 1:
+            return self.dr_prob
+        frac = min(1.0, iteration / (self.iterations - 1))
+        return self.dr_prob + (self.dr_prob_final - self.dr_prob) * frac
 
     @property
     def phase_steps(self) -> int:

@@ -294,6 +294,10 @@ class AlternatingTrainer:
                 break
             t0 = time.perf_counter()
             row: dict[str, Any] = {"iteration": self.iteration + 1}
+            if cfg.dr_prob_final is not None:  # the DR schedule: every env's episode starts of this iteration
+                row["train/dr_prob"] = p = cfg.dr_prob_at(self.iteration)
+                for model in self._models().values():
+                    model.get_env().set_attr("dr_prob", p)  # type: ignore[union-attr]
             for i in self.learners:
                 callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
                 if i in self.task_values:
