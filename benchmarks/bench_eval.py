@@ -73,7 +73,7 @@ def main() -> None:
         "--policy",
         choices=["cnn", "mlp", "scripted", "run"],
         default="cnn",
-        help="untrained CNN/MLP policies, prcli.games.scripted's one_shared chefs, or a trained run (--run)",
+        help="untrained CNN/MLP policies, prcli.games.overcooked.scripted's one_shared chefs, or a trained run (--run)",
     )
     ap.add_argument("--run", default=None, help="run directory for --policy run")
     ap.add_argument("--repeats", type=int, default=3)
@@ -82,7 +82,7 @@ def main() -> None:
     torch.set_num_threads(1)
     game = load_game(args.game)
     if args.policy == "scripted":
-        from prcli.games.scripted import one_shared
+        from prcli.games.overcooked.scripted import one_shared
 
         actors: dict[int, Actor] = dict(enumerate(one_shared(game)))
     elif args.policy == "run":

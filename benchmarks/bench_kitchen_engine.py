@@ -17,8 +17,8 @@ from collections.abc import Callable
 import numpy as np
 
 from prcli.games import load_game
-from prcli.games.kitchen_engine import FastKitchenEngine
 from prcli.games.overcooked import KitchenState, KitchenStep, OvercookedGame
+from prcli.games.overcooked.engine import FastKitchenEngine
 
 
 def pairs(game: OvercookedGame, n: int, seed: int = 0) -> list[tuple[KitchenState, tuple[int, int]]]:

@@ -24,6 +24,7 @@ from prcli.train.shaping import PenaltyRamp, ShapingReward
 def vector_step_ms(memoised: bool, steps: int) -> float:
     """Mean ms per vector step of 8 envs."""
     game = load_game("explosion")
+    game.use_engine("simulator")  # the memo's worth on the reference step
     if not memoised:
         game._step = game._simulate  # type: ignore[attr-defined]
     hooks = SumOfRewardHooks([ShapingReward(game, 1.0, 10**6), PenaltyRamp(game, 10**5)])

@@ -7,7 +7,7 @@ reward (the team reward less the explosion penalty) and the same deliveries.
 
 Sources of (state, joint action), in rotation:
 
-* ``envs``: every ``envs/*.layout``: scripted chefs (``prcli.scripted``) with random deviations, and
+* ``envs``: every ``envs/*.layout``: scripted chefs (``prcli.games.overcooked.scripted``) with random deviations, and
   INTERACT-biased random walks, from the start state or a domain-randomised state (``game.random_state``);
 * ``random layout``: random kitchens (shared floor where the chefs collide, or split; several pots and
   dispensers; random cook time, delivery reward, explosion penalty and orders), walked the same ways;
@@ -33,7 +33,6 @@ from typing import Any
 
 import numpy as np
 
-from prcli.games.kitchen_engine import FastKitchenEngine
 from prcli.games.loader import load_game
 from prcli.games.overcooked import (
     DIRECTIONS,
@@ -48,7 +47,9 @@ from prcli.games.overcooked import (
     Soup,
     ingredients_of,
 )
-from prcli.scripted import ScriptedChef
+from prcli.games.overcooked.engine import FastKitchenEngine
+from prcli.games.overcooked.scripted import ScriptedChef
+from prcli.games.overcooked.spec import grid_problems
 
 ROOT = Path(__file__).resolve().parents[1]
 INTERACT = 5
@@ -107,7 +108,7 @@ def random_game(rng: np.random.Generator, name: str = "fuzz") -> OvercookedGame:
         x, y = floor[int(k)]
         grid[y][x] = digit
     rows = ["".join(row) for row in grid]
-    if OvercookedGame._grid_problems(rows):  # too few counters to place a missing feature on: draw again
+    if grid_problems(rows):  # too few counters to place a missing feature on: draw again
         return random_game(rng, name)
     orders = [ALL_RECIPES[int(k)] for k in rng.choice(len(ALL_RECIPES), size=int(rng.integers(1, 4)), replace=False)]
     return OvercookedGame(

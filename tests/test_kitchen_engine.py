@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 from prcli.errors import PrcliError
 from prcli.games import load_game
-from prcli.games.kitchen_engine import FastKitchenEngine
 from prcli.games.overcooked import Chef, KitchenState, OvercookedGame, Soup
+from prcli.games.overcooked.engine import FastKitchenEngine
 
 ROOT = Path(__file__).resolve().parents[1]
 N, E, S, W, STAY, ACT = range(6)

@@ -16,8 +16,16 @@ from prcli.errors import GameFileError, PrcliError
 from prcli.games import load_game
 from prcli.games.checks import check_game
 from prcli.games.overcooked import SIM_ACTIONS, Chef, KitchenState, OvercookedGame, Soup
+from prcli.games.overcooked.scripted import (
+    STRATEGIES,
+    ScriptedChef,
+    assembly_line,
+    both_private,
+    count_soups,
+    one_shared,
+    play_episode,
+)
 from prcli.games.parallel_env import GameParallelEnv
-from prcli.games.scripted import STRATEGIES, ScriptedChef, assembly_line, both_private, count_soups, one_shared, play_episode
 from prcli.train.ego_env import EgoEnv
 from prcli.train.ego_vec_env import EgoVecEnv
 

@@ -1,7 +1,7 @@
 """Which Close-Pot-Far-Pot strategy a team plays, read from its determinised trajectory (claim 5 of issue 5).
 
 Every delivered soup is traced back to the pot it was cooked in, the chefs who put its ingredients in
-and the chef who served it. The paper's three strategies (Sec. 7.2, :mod:`prcli.games.scripted`) then read:
+and the chef who served it. The paper's three strategies (Sec. 7.2, :mod:`prcli.games.overcooked.scripted`) then read:
 
 * ``assembly_line``: soups from the shared pot, filled by one chef and served by the other;
 * ``one_shared``: one chef cooks whole soups on the shared pot, the other on its private pot;

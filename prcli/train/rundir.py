@@ -62,10 +62,10 @@ def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
 
 
 def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
-    """Both chefs of a kitchen playing one of ``prcli.games.scripted.STRATEGIES`` (e.g. ``one_shared``)."""
+    """Both chefs of a kitchen playing one of ``prcli.games.overcooked.scripted.STRATEGIES`` (e.g. ``one_shared``)."""
     if not game.is_kitchen:
         raise PrcliError(f"scripted strategies are for the Overcooked kitchens; {game.name!r} is not one")
-    from prcli.games.scripted import STRATEGIES
+    from prcli.games.overcooked.scripted import STRATEGIES
 
     if strategy not in STRATEGIES:
         raise PrcliError(f"unknown strategy {strategy!r}; expected one of {sorted(STRATEGIES)}")

@@ -23,7 +23,8 @@ import numpy as np
 
 from prcli.errors import PrcliError
 from prcli.exact.actors import Actor, observe, sample_actions
-from prcli.games.overcooked import DIRECTIONS, Item, KitchenState, OvercookedGame, Pos, Soup, ingredients_of
+from prcli.games.overcooked.game import OvercookedGame
+from prcli.games.overcooked.state import DIRECTIONS, Item, KitchenState, Pos, Soup, ingredients_of
 
 Role = Literal["cook", "supplier", "server"]
 N_ACTIONS = 6

@@ -29,12 +29,15 @@ caller can keep the simulator for such a kitchen.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from overcooked.mdp.actions import Direction
 
 from prcli.errors import PrcliError
-from prcli.games.overcooked import INGREDIENTS, Chef, Item, KitchenState, KitchenStep, OvercookedGame, Pos, Soup
+from prcli.games.overcooked.state import INGREDIENTS, Chef, Item, KitchenState, KitchenStep, Pos, Soup
+
+if TYPE_CHECKING:
+    from prcli.games.overcooked.game import OvercookedGame
 
 #: the moves of actions N, E, S, W (STAY and INTERACT do not move or turn a chef)
 MOVES: tuple[Pos, ...] = (Direction.NORTH, Direction.EAST, Direction.SOUTH, Direction.WEST)
@@ -87,7 +90,9 @@ class FastKitchenEngine:
 
     @staticmethod
     def supports(game: object) -> str | None:
-        """None if the engine steps ``game`` exactly, else a one-line reason (then keep ``game.step``)."""
+        """None if the engine steps ``game`` exactly, else a one-line reason (then keep ``game._simulate``)."""
+        from prcli.games.overcooked.game import OvercookedGame  # game.py imports this module
+
         if not isinstance(game, OvercookedGame):
             return f"not an OvercookedGame but a {type(game).__name__}"
         overridden = [m for m in MODELLED if getattr(type(game), m) is not getattr(OvercookedGame, m)]

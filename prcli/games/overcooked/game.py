@@ -15,14 +15,14 @@ The pot is *not* cleared: the mixed soup stays, must be cooked and served to fre
 exactly as in Close-Pot-Far-Pot; so Explosion is Close-Pot-Far-Pot plus the penalty, and putting
 anything more into a mixed pot explodes again.
 
-States are :class:`KitchenState` values (immutable, hashable, with the time step), not the
-simulator's mutable ``OvercookedState`` (whose ``__hash__`` depends on dict insertion order and
-whose soup ``__eq__`` ignores extra ingredients). A transition builds a fresh simulator state from the
+States are :class:`KitchenState` values (:mod:`.state`). The reference transition
+(:meth:`OvercookedGame._simulate`) builds a fresh simulator state from the
 value and runs the simulator's own ``resolve_interacts``, ``resolve_movement`` and
 ``step_environment_effects`` on it, which is ``get_state_transition`` without its deep copy (the copy
 is what makes that call slow; the value state makes it unnecessary, and the tests check both agree).
-Observations are the simulator's ``lossless_state_encoding`` (with the real horizon, so the urgency
-layer is right), built directly from the value and checked layer for layer against the simulator's.
+Training and evaluation step through the fast engine (:mod:`.engine`, the same result without the
+simulator's objects) unless the simulator is asked for (:meth:`OvercookedGame.use_engine`).
+Observations are built in :mod:`.encoding`, random states in :mod:`.randomise`, layout files parsed in :mod:`.spec`.
 
 Recipe settings (cook time, values) are class-global state of the simulator's ``Recipe``, reset by
 building any other gridworld or calling ``mdp.copy()``; every entry point that reads them first
@@ -32,10 +32,10 @@ re-activates this kitchen's own configuration if another one is active (:meth:`O
 from __future__ import annotations
 
 import functools
-import math
+import sys
 from collections import deque
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any, NamedTuple, cast
+from typing import Any, Literal, cast, get_args
 
 import numpy as np
 from overcooked.mdp.actions import Action, Direction
@@ -49,68 +49,29 @@ from overcooked.mdp.overcooked_mdp import (
     SoupState,
 )
 
-from prcli.errors import GameFileError, PrcliError
+from prcli.errors import PrcliError, unknown_choice
 from prcli.games.base import AdversaryProbe, Game, JointAction, Outcome
+from prcli.games.overcooked import encoding, randomise, spec
+from prcli.games.overcooked.engine import FastKitchenEngine
+from prcli.games.overcooked.state import (
+    ACTION_NAMES,
+    DEFAULT_ORDERS,
+    DIRECTIONS,
+    INGREDIENTS,
+    SIM_ACTIONS,
+    Chef,
+    Item,
+    KitchenState,
+    KitchenStep,
+    Pos,
+    Soup,
+    item_label,
+)
 
-Pos = tuple[int, int]
-ACTION_NAMES = ("N", "E", "S", "W", "STAY", "INTERACT")
-SIM_ACTIONS = (Direction.NORTH, Direction.EAST, Direction.SOUTH, Direction.WEST, Action.STAY, Action.INTERACT)
-INGREDIENTS = ("onion", "tomato")
-DIRECTIONS: tuple[Pos, ...] = (Direction.NORTH, Direction.EAST, Direction.SOUTH, Direction.WEST)
-DEFAULT_ORDERS = (("onion",) * 3, ("tomato",) * 3)
-# Layers of the simulator's lossless_state_encoding (overcooked_mdp.py, process_for_player), in its order:
-# 0-1 own/other position, 2-5 own orientation, 6-9 other's (N, S, E, W), 10-15 terrain, then these.
-TERRAIN_LAYERS = "PXOTDS"  # pot, counter, onion/tomato/dish dispensers, serving
-ONIONS_IN_POT, TOMATOES_IN_POT, ONIONS_IN_SOUP, TOMATOES_IN_SOUP, COOK_TIME_LEFT, SOUP_DONE = range(16, 22)
-DISHES, ONIONS, TOMATOES, URGENCY = range(22, 26)
-ORIENTATION_INDEX = {d: k for k, d in enumerate(Direction.INDEX_TO_DIRECTION)}
-SPEC_KEYS = frozenset("type name version grid horizon cook_time delivery_reward explosion_penalty start_all_orders".split())
-
-
-class Soup(NamedTuple):
-    """A soup in a pot, on a counter or on a plate: sorted ingredient names and cooking ticks (-1: idle)."""
-
-    ingredients: tuple[str, ...]
-    tick: int
-
-
-Item = str | Soup  # "onion", "tomato", "dish" or a soup
-
-
-class Chef(NamedTuple):
-    """One player: position ``(x, y)``, facing direction ``(dx, dy)`` and held item (or None)."""
-
-    pos: Pos
-    facing: Pos
-    held: Item | None
-
-
-class KitchenState(NamedTuple):
-    """A simulator state as a value: time step, chefs and the objects on pots and counters (sorted by position)."""
-
-    t: int
-    chefs: tuple[Chef, ...]
-    objects: tuple[tuple[Pos, Item], ...]
-
-    def object_at(self, pos: Pos) -> Item | None:
-        """The object on cell ``pos`` (a pot's soup, a counter's item), or None."""
-        for p, item in self.objects:
-            if p == pos:
-                return item
-        return None
-
-
-class KitchenStep(NamedTuple):
-    """One joint step with its bookkeeping: team reward, soups delivered and explosions."""
-
-    next_state: KitchenState
-    reward: float
-    delivered: tuple[Soup, ...]
-    explosions: int
-    #: the simulator's shaping reward (pot placement 3, dish pickup 3, soup pickup 5), paid only for
-    #: progress towards a soup that is worth something (see :meth:`OvercookedGame.step`);
-    #: training-only, never part of the task reward
-    shaped: float = 0.0
+#: the kitchen engines: ``fast`` (:class:`FastKitchenEngine`) or ``simulator`` (:meth:`OvercookedGame._simulate`)
+KitchenEngine = Literal["fast", "simulator"]
+KITCHEN_ENGINES: tuple[str, ...] = get_args(KitchenEngine)
+_announced: set[tuple[str, str]] = set()  # (kitchen, reason) fallbacks already announced in this process
 
 
 class _SimState(OvercookedState):
@@ -144,11 +105,6 @@ def _item(obj: Any) -> Item:
     return str(obj.name)
 
 
-def ingredients_of(item: Item | None) -> tuple[str, ...]:
-    """Ingredients of a soup (empty for anything else)."""
-    return item.ingredients if isinstance(item, Soup) else ()
-
-
 class OvercookedGame(Game):
     """A two-chef Overcooked kitchen as a pure, hashable-state :class:`Game`.
 
@@ -160,6 +116,8 @@ class OvercookedGame(Game):
         delivery_reward: R, paid for a delivered soup whose recipe is in ``orders``; others pay 0.
         explosion_penalty: P <= 0, the team reward of each insertion into a pot holding the other kind (0: off).
         orders: the recipes that pay, as ingredient lists.
+        engine: how :meth:`step` steps: ``fast`` (:class:`~prcli.games.overcooked.engine.FastKitchenEngine`)
+            or ``simulator`` (:meth:`_simulate`, the reference); see :meth:`use_engine`.
     """
 
     deterministic_transitions = True  # the simulator has no randomness
@@ -178,6 +136,7 @@ class OvercookedGame(Game):
         explosion_penalty: float = 0.0,
         orders: Sequence[Sequence[str]] = DEFAULT_ORDERS,
         version: int = 1,
+        engine: str = "fast",
     ) -> None:
         if cook_time < 1 or not delivery_reward > 0 or not explosion_penalty <= 0:  # the simulator treats 0 as "default"
             raise PrcliError(
@@ -203,80 +162,18 @@ class OvercookedGame(Game):
         self.regions = tuple(self._region(p) for p in self.start_positions)
         self._reach: dict[tuple[int, str], tuple[Pos, ...]] = {}
         self._encode = functools.lru_cache(maxsize=4096)(self._encode_both)
-        # one joint step is asked for up to three times per env step (the transition, the shaping and the
-        # penalty-ramp hooks): a small memo makes the repeats free; results are immutable values
-        self._step = functools.lru_cache(maxsize=1024)(self._simulate)
+        self.engine: str = "simulator"  # the engine in use; set (with the memo self._step) by use_engine
+        self._step: Any = None
         w, h = self.mdp.shape
-        self._obs_shape = (26, h, w)
-        terrain = self.mdp.terrain_mtx
-        self._terrain_layers = np.array([[[c == t for c in row] for row in terrain] for t in TERRAIN_LAYERS], np.float32)
+        self._obs_shape = (encoding.N_LAYERS, h, w)
+        self._terrain_layers = encoding.terrain_layers(self.mdp.terrain_mtx)
+        self.use_engine(engine)
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
-    def from_spec(cls, name: str, spec: Mapping[str, Any]) -> OvercookedGame:
-        """Build from a parsed layout file, reporting every problem at once.
-
-        Keys: ``grid`` (required), ``horizon`` (105), ``cook_time`` (4), ``delivery_reward`` (20),
-        ``explosion_penalty`` (0), ``start_all_orders`` (3 onions, 3 tomatoes), ``name``, ``version``, ``type``.
-        """
-        problems = [f"{k}: unknown key; expected one of {sorted(SPEC_KEYS)}" for k in spec if k not in SPEC_KEYS]
-        grid = spec.get("grid")
-        rows: list[str] = []
-        if not isinstance(grid, str):
-            problems.append(f"grid: expected a string of layout rows, got {grid!r}")
-        else:
-            rows = [row.strip() for row in grid.strip("\n").split("\n")]
-            problems += cls._grid_problems(rows)
-        horizon, cook_time = spec.get("horizon", 105), spec.get("cook_time", 4)
-        reward, penalty = spec.get("delivery_reward", 20), spec.get("explosion_penalty", 0)
-        for key, value in (("horizon", horizon), ("cook_time", cook_time)):
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                problems.append(f"{key}: expected an integer >= 1, got {value!r}")
-        if not _is_number(reward) or reward <= 0:
-            problems.append(f"delivery_reward: expected a number > 0, got {reward!r}")
-        if not _is_number(penalty) or penalty > 0:
-            problems.append(f"explosion_penalty: expected a number <= 0 (0 turns explosions off), got {penalty!r}")
-        orders = cls._parse_orders(spec.get("start_all_orders"), problems)
-        version = spec.get("version", 1)
-        if not isinstance(version, int) or isinstance(version, bool):
-            problems.append(f"version: expected an integer, got {version!r}")
-        if problems:
-            raise GameFileError(f"{name}: " + "; ".join(problems))
-        return cls(
-            str(spec.get("name", name)),
-            rows,
-            horizon=horizon,
-            cook_time=cook_time,
-            delivery_reward=reward,
-            explosion_penalty=penalty,
-            orders=orders,
-            version=version,
-        )
-
-    @staticmethod
-    def _grid_problems(rows: list[str]) -> list[str]:
-        chars = "".join(rows)
-        if sorted(c for c in chars if c.isdigit()) != ["1", "2"]:
-            return [f"grid: expected exactly the two chefs '1' and '2', got {sorted(c for c in chars if c.isdigit())}"]
-        try:
-            OvercookedGridworld._assert_valid_grid([list(r) for r in rows])
-        except (AssertionError, IndexError, ValueError) as e:
-            return [f"grid: {e or 'invalid layout'} (rows {rows})"]
-        return []
-
-    @staticmethod
-    def _parse_orders(raw: object, problems: list[str]) -> list[tuple[str, ...]]:
-        if raw is None:
-            return list(DEFAULT_ORDERS)
-        ok = isinstance(raw, list) and raw and all(isinstance(o, Mapping) and isinstance(o.get("ingredients"), list) for o in raw)
-        if not ok:
-            problems.append(f"start_all_orders: expected a list of {{'ingredients': [...]}}, got {raw!r}")
-            return []
-        orders = [tuple(o["ingredients"]) for o in cast(list[Mapping[str, Any]], raw)]
-        for k, o in enumerate(orders):
-            if not 1 <= len(o) <= 3 or any(i not in INGREDIENTS for i in o):
-                problems.append(f"start_all_orders[{k}]: expected 1-3 ingredients from {list(INGREDIENTS)}, got {list(o)}")
-        return orders
+    def from_spec(cls, name: str, spec_: Mapping[str, Any]) -> OvercookedGame:
+        """Build from a parsed layout file, reporting every problem at once (:func:`.spec.parse_spec`)."""
+        return cls(**spec.parse_spec(name, spec_))
 
     def _region(self, start: Pos) -> frozenset[Pos]:
         seen, queue = {start}, deque([start])
@@ -371,11 +268,11 @@ class OvercookedGame(Game):
     def observation_shape(self, agent: int) -> tuple[int, ...]:
         return self._obs_shape
 
-    def state_label(self, state: Hashable) -> str:
+    def stateitem_label(self, state: Hashable) -> str:
         s = cast(KitchenState, state)
         names = dict(zip(DIRECTIONS, "NESW", strict=True))
-        chefs = " ".join(f"p{i}{c.pos}{names[c.facing]}:{_label(c.held)}" for i, c in enumerate(s.chefs))
-        objects = " ".join(f"{pos}:{_label(item)}" for pos, item in s.objects)
+        chefs = " ".join(f"p{i}{c.pos}{names[c.facing]}:{item_label(c.held)}" for i, c in enumerate(s.chefs))
+        objects = " ".join(f"{pos}:{item_label(item)}" for pos, item in s.objects)
         return f"t{s.t} {chefs}" + (f" | {objects}" if objects else "")
 
     # ---- dynamics -------------------------------------------------------------------------
@@ -401,9 +298,50 @@ class OvercookedGame(Game):
         objects = tuple(sorted((tuple(pos), _item(obj)) for pos, obj in sim.objects.items()))
         return KitchenState(int(sim.timestep), chefs, objects)
 
+    def use_engine(self, engine: str) -> str:
+        """Step with ``engine`` from now on; returns the engine in use.
+
+        ``fast`` falls back to ``simulator`` for a kitchen :meth:`FastKitchenEngine.supports` refuses,
+        with a one-line notice on stderr (once per kitchen and reason per process).
+
+        Raises:
+            PrcliError: for an engine not in ``KITCHEN_ENGINES``.
+        """
+        if engine not in KITCHEN_ENGINES:
+            raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
+        step: Any = self._simulate
+        if engine == "fast":
+            reason = FastKitchenEngine.supports(self)
+            if reason is None:
+                step = FastKitchenEngine(self).step
+            else:
+                engine = "simulator"
+                if (self.name, reason) not in _announced:
+                    _announced.add((self.name, reason))
+                    note = f"note: {self.name}: the fast kitchen engine cannot step it ({reason}); using the simulator"
+                    sys.stderr.write(note + "\n")
+        self.engine = engine
+        # one joint step is asked for up to three times per env step (the transition, the shaping and the
+        # penalty-ramp hooks): a small memo makes the repeats free; results are immutable values
+        self._step = functools.lru_cache(maxsize=1024)(step)
+        return engine
+
     def step(self, state: KitchenState, joint_action: JointAction) -> KitchenStep:
-        """One joint step (memoised, see :meth:`_simulate`)."""
+        """One joint step (memoised) through the engine in use; the same value either way (see :meth:`_simulate`)."""
         return self._step(state, tuple(int(a) for a in joint_action))
+
+    def step_batch(
+        self, states: Sequence[Hashable], joint: np.ndarray, rng: np.random.Generator
+    ) -> tuple[list[Hashable], np.ndarray]:
+        """:meth:`Game.step_batch` without the ``Outcome`` wrapping: one memoised engine step per row (no draws)."""
+        memo = self._step
+        nxt: list[Hashable] = []
+        rew = np.empty((len(states), self.num_agents))
+        for k, (s, row) in enumerate(zip(states, np.asarray(joint).tolist(), strict=True)):
+            step = memo(s, tuple(row))
+            nxt.append(step.next_state)
+            rew[k] = step.reward
+        return nxt, rew
 
     def _simulate(self, state: KitchenState, joint_action: tuple[int, ...]) -> KitchenStep:
         """One joint step with the team reward, the soups delivered and the number of explosions.
@@ -471,95 +409,10 @@ class OvercookedGame(Game):
         return self.step(cast(KitchenState, state), joint_action).shaped
 
     def _encode_both(self, state: KitchenState) -> tuple[np.ndarray, ...]:
-        """Both agents' views of the simulator's lossless encoding, ``[layer, y, x]``.
-
-        Layer for layer what ``mdp.lossless_state_encoding(sim_state, horizon=self.horizon)`` returns
-        (the tests check it on random states), built directly: the simulator's own takes ~80 µs per agent.
-        """
-        shared = np.zeros(self._obs_shape, np.float32)
-        shared[10:16] = self._terrain_layers
-        if self.horizon - state.t < 40:  # the urgency layer, against the real horizon
-            shared[URGENCY] = 1.0
-        items = [*state.objects, *((c.pos, c.held) for c in state.chefs if c.held is not None)]
-        for (x, y), item in items:
-            if item == "dish":
-                shared[DISHES, y, x] += 1
-            elif item == "onion":
-                shared[ONIONS, y, x] += 1
-            elif item == "tomato":
-                shared[TOMATOES, y, x] += 1
-            elif isinstance(item, Soup):
-                onions, tomatoes = item.ingredients.count("onion"), item.ingredients.count("tomato")
-                if self.mdp.terrain_mtx[y][x] == "P" and item.tick < 0:
-                    shared[ONIONS_IN_POT, y, x] += onions
-                    shared[TOMATOES_IN_POT, y, x] += tomatoes
-                    continue
-                shared[ONIONS_IN_SOUP, y, x] += onions
-                shared[TOMATOES_IN_SOUP, y, x] += tomatoes
-                if self.mdp.terrain_mtx[y][x] == "P":
-                    shared[COOK_TIME_LEFT, y, x] += self.cook_time - item.tick
-                    shared[SOUP_DONE, y, x] += item.tick >= self.cook_time
-                else:  # a soup outside a pot counts as done
-                    shared[SOUP_DONE, y, x] += 1
-        views = []
-        for agent in range(self.num_agents):
-            view = shared.copy()
-            for k, chef in enumerate((state.chefs[agent], state.chefs[1 - agent])):
-                x, y = chef.pos
-                view[k, y, x] = 1.0
-                view[2 + 4 * k + ORIENTATION_INDEX[chef.facing], y, x] = 1.0
-            views.append(view)
-        return tuple(views)
+        """Both agents' views of the simulator's lossless encoding (:func:`.encoding.encode_both`)."""
+        return encoding.encode_both(self, state)
 
     # ---- domain randomisation (Sec. 6.3) --------------------------------------------------
     def random_state(self, rng: np.random.Generator) -> KitchenState:
         """A random valid non-terminal state: chefs anywhere in their own regions, random held items and pots."""
-        chefs: list[Chef] = []
-        for agent, region in enumerate(self.regions):
-            cells = sorted(region - {c.pos for c in chefs})
-            pos = cells[int(rng.integers(len(cells)))]
-            facing = DIRECTIONS[int(rng.integers(4))]
-            chefs.append(Chef(pos, facing, self._random_held(agent, rng)))
-        objects = []
-        for pot in self.mdp.get_pot_locations():
-            soup = self._random_soup(list(self.pot_ingredients(tuple(pot)) or INGREDIENTS), rng, ready=False)
-            if soup is not None:
-                objects.append((tuple(pot), soup))
-        return KitchenState(int(rng.integers(self.horizon)), tuple(chefs), tuple(sorted(objects)))
-
-    def _random_held(self, agent: int, rng: np.random.Generator) -> Item | None:
-        options: list[Item | None] = [None, *self.ingredients_for(agent)]
-        if self.reachable_cells(agent, "D"):
-            options.append("dish")
-        pick = int(rng.integers(len(options) + 1))
-        if pick < len(options):
-            return options[pick]
-        kinds = sorted({i for a in range(self.num_agents) for i in self.ingredients_for(a)}) or list(INGREDIENTS)
-        return self._random_soup(kinds, rng, ready=True)
-
-    def _random_soup(self, kinds: list[str], rng: np.random.Generator, *, ready: bool) -> Soup | None:
-        n = int(rng.integers(1, 4)) if ready else int(rng.integers(4))
-        if n == 0:
-            return None
-        if rng.random() < 0.8:  # mostly one kind; mixed soups are reachable but rare on policy
-            ingredients = (kinds[int(rng.integers(len(kinds)))],) * n
-        else:
-            ingredients = tuple(sorted(kinds[int(k)] for k in rng.integers(len(kinds), size=n)))
-        if ready:
-            tick = self.cook_time
-        else:  # a started soup has cooked >= 1 tick by the end of the step that started it
-            tick = -1 if rng.random() < 0.5 else int(rng.integers(1, self.cook_time + 1))
-        return Soup(ingredients, tick)
-
-
-def _is_number(x: object) -> bool:
-    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
-
-
-def _label(item: Item | None) -> str:
-    if item is None:
-        return "-"
-    if isinstance(item, Soup):
-        stage = "" if item.tick < 0 else f"@{item.tick}"
-        return "soup[" + "".join(i[0] for i in item.ingredients) + stage + "]"
-    return item
+        return randomise.random_state(self, rng)
