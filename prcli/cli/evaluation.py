@@ -28,6 +28,15 @@ def eval_cmd(
     episodes: Annotated[int, typer.Option(help="Episodes (the exact evaluator needs one).")] = 1,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    kitchen_engine: Annotated[
+        str | None,
+        typer.Option(
+            "--kitchen-engine",
+            metavar="fast|simulator",
+            help="Kitchens: step with prcli's fast engine or the overcooked simulator (the reference); "
+            "same results. Default: the run's config, else fast.",
+        ),
+    ] = None,
 ) -> None:
     """Ground-truth task reward, power on each agent and PR objective (Table 4's columns)."""
     from prcli.errors import check_lambda
@@ -37,7 +46,7 @@ def eval_cmd(
 
     if episodes < 1:
         raise PrcliError(f"--episodes must be >= 1, got {episodes}")
-    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted, kitchen_engine)
     lam_value = (cfg.lam if cfg is not None else 0.0) if lam is None else lam
     aggregate = cfg.aggregate if cfg is not None else "mean"
     res = evaluate(

@@ -18,11 +18,15 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Hashable, Sequence
-from typing import NamedTuple
+from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 
 JointAction = tuple[int, ...]
+#: how a kitchen steps: ``fast`` (the step-exact engine of our own) or ``simulator`` (the ``overcooked``
+#: simulator's own dynamics, the reference); the same results either way
+KitchenEngine = Literal["fast", "simulator"]
+KITCHEN_ENGINES: tuple[str, ...] = get_args(KitchenEngine)
 
 
 class Outcome(NamedTuple):

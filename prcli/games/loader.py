@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from prcli.errors import GameFileError, PrcliError, unknown_choice
-from prcli.games.base import Game
+from prcli.games.base import KITCHEN_ENGINES, Game
 from prcli.games.coins import CoinDivisionGame
 from prcli.games.markov import MarkovGame
 from prcli.games.matrix import MatrixGame
@@ -76,8 +76,25 @@ def list_games() -> dict[str, Path]:
     return {p.stem: p for p in sorted(root.iterdir()) if p.suffix in GAME_SUFFIXES} if root.is_dir() else {}
 
 
-def load_game(game: str | Path) -> Game:
-    """Load a game by name in ``envs/`` or by path to a game file."""
+def use_kitchen_engine(game: Game, engine: str) -> Game:
+    """Make a kitchen step with ``engine`` (``fast`` or ``simulator``); other games have one way to step.
+
+    Raises:
+        PrcliError: for an engine name not in ``KITCHEN_ENGINES`` (for any game).
+    """
+    if engine not in KITCHEN_ENGINES:
+        raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
+    use = getattr(game, "use_engine", None)
+    if game.is_kitchen and use is not None:
+        use(engine)
+    return game
+
+
+def load_game(game: str | Path, *, kitchen_engine: str | None = None) -> Game:
+    """Load a game by name in ``envs/`` or by path to a game file.
+
+    ``kitchen_engine``: how a kitchen steps (:func:`use_kitchen_engine`); None keeps the kitchen's default (``fast``).
+    """
     path = Path(game)
     if path.suffix not in GAME_SUFFIXES or not path.exists():
         known = list_games()
@@ -92,6 +109,7 @@ def load_game(game: str | Path) -> Game:
         raise GameFileError(f"{path}: unknown game type {kind!r}; expected one of {sorted(GAME_TYPES)}")
     name = str(spec.get("name", path.stem))
     try:
-        return GAME_TYPES[kind](name, spec)
+        out = GAME_TYPES[kind](name, spec)
     except GameFileError as e:
         raise GameFileError(f"{path}: {e}") from e
+    return out if kitchen_engine is None else use_kitchen_engine(out, kitchen_engine)

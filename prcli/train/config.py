@@ -10,6 +10,7 @@ from pydantic import ConfigDict, Field, ValidationError, field_validator, model_
 
 from prcli.configs import Strict, find_config, format_validation_error, merge_mappings
 from prcli.errors import PrcliError
+from prcli.games.base import KitchenEngine
 from prcli.train.methods import METHODS, REGISTRY
 
 
@@ -88,6 +89,12 @@ class TrainConfig(Strict):
         None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
     )
     threads: int = Field(1, ge=1, description="torch threads for this run.")
+    kitchen_engine: KitchenEngine = Field(
+        "fast",
+        description="Kitchens: how a joint step is computed: 'fast' (prcli's step-exact engine) or 'simulator' (the "
+        "overcooked simulator, the reference). Same results either way; a layout the fast engine cannot model "
+        "exactly uses the simulator, with a notice. Other games ignore it.",
+    )
     ppo: PPOConfig = Field(default_factory=PPOConfig)  # type: ignore[arg-type]
     adversary_ppo: PPOConfig = Field(
         default_factory=lambda: PPOConfig(n_steps=16, batch_size=64, gamma=0.99, ent_coef=0.01)  # type: ignore[call-arg]

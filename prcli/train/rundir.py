@@ -7,9 +7,10 @@ from pathlib import Path
 import yaml
 from stable_baselines3 import PPO
 
-from prcli.errors import PrcliError
+from prcli.errors import PrcliError, unknown_choice
 from prcli.exact.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor
 from prcli.games import Game, load_game
+from prcli.games.base import KITCHEN_ENGINES
 from prcli.train.config import TrainConfig, load_config
 
 
@@ -32,10 +33,13 @@ def load_run_config(run_dir: Path) -> TrainConfig:
     return load_config(path)
 
 
-def load_run_actors(run_dir: Path) -> tuple[TrainConfig, Game, dict[int, Actor]]:
-    """Config, game and every agent's policy (trained model, or the game's policy for non-learners)."""
+def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[TrainConfig, Game, dict[int, Actor]]:
+    """Config, game and every agent's policy (trained model, or the game's policy for non-learners).
+
+    The game steps with ``kitchen_engine``, default the run config's (``fast`` for runs that predate the key).
+    """
     cfg = load_run_config(run_dir)
-    game = load_game(cfg.env)
+    game = load_game(cfg.env, kitchen_engine=kitchen_engine or cfg.kitchen_engine)
     actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
     for i in learners:
@@ -47,6 +51,13 @@ def load_run_actors(run_dir: Path) -> tuple[TrainConfig, Game, dict[int, Actor]]
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
             raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
     return cfg, game, actors
+
+
+def use_kitchen_engine_name(name: str) -> str:
+    """``name`` if it is a kitchen engine, else ``PrcliError`` naming the choices (checked before any loading)."""
+    if name not in KITCHEN_ENGINES:
+        raise unknown_choice("kitchen engine", name, KITCHEN_ENGINES)
+    return name
 
 
 def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
@@ -93,17 +104,26 @@ def transfer_actors(cfg: TrainConfig, trained: Game, actors: dict[int, Actor], g
 
 
 def resolve_actors(
-    run_dir: Path | None, env: str | None, policy: list[str] | None, scripted: str | None
+    run_dir: Path | None,
+    env: str | None,
+    policy: list[str] | None,
+    scripted: str | None,
+    kitchen_engine: str | None = None,
 ) -> tuple[TrainConfig | None, Game, dict[int, Actor]]:
-    """The policies a command evaluates: a run's models, or a game's default/scripted/fixed policies."""
+    """The policies a command evaluates: a run's models, or a game's default/scripted/fixed policies.
+
+    ``kitchen_engine`` (default: the run config's, else ``fast``) is how a kitchen steps.
+    """
     cfg: TrainConfig | None = None
+    if kitchen_engine is not None:
+        use_kitchen_engine_name(kitchen_engine)
     if run_dir is not None:
-        cfg, game, actors = load_run_actors(run_dir)
+        cfg, game, actors = load_run_actors(run_dir, kitchen_engine)
         if env is not None and env != cfg.env:  # the run's policies in another game of the same shapes
-            target = load_game(env)
+            target = load_game(env, kitchen_engine=kitchen_engine or cfg.kitchen_engine)
             game, actors = target, transfer_actors(cfg, game, actors, target)
     elif env is not None:
-        game = load_game(env)
+        game = load_game(env, kitchen_engine=kitchen_engine)
         actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     else:
         raise PrcliError("give a run directory, or --env GAME (with --scripted STRATEGY or --policy AGENT=ACTION)")

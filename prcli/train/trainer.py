@@ -130,7 +130,7 @@ class AlternatingTrainer:
 
     def __init__(self, config: TrainConfig, run_dir: Path, *, progress: bool = True) -> None:
         self.cfg, self.run_dir, self.progress = config, Path(run_dir), progress
-        self.game: Game = load_game(config.env)
+        self.game: Game = load_game(config.env, kitchen_engine=config.kitchen_engine)
         seed_everything(config.seed)
         torch.set_num_threads(config.threads)
         self.learners = self._learners()

@@ -35,7 +35,7 @@ import functools
 import sys
 from collections import deque
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any, Literal, cast, get_args
+from typing import Any, cast
 
 import numpy as np
 from overcooked.mdp.actions import Action, Direction
@@ -50,7 +50,7 @@ from overcooked.mdp.overcooked_mdp import (
 )
 
 from prcli.errors import PrcliError, unknown_choice
-from prcli.games.base import AdversaryProbe, Game, JointAction, Outcome
+from prcli.games.base import KITCHEN_ENGINES, AdversaryProbe, Game, JointAction, KitchenEngine, Outcome
 from prcli.games.overcooked import encoding, randomise, spec
 from prcli.games.overcooked.engine import FastKitchenEngine
 from prcli.games.overcooked.state import (
@@ -68,9 +68,7 @@ from prcli.games.overcooked.state import (
     item_label,
 )
 
-#: the kitchen engines: ``fast`` (:class:`FastKitchenEngine`) or ``simulator`` (:meth:`OvercookedGame._simulate`)
-KitchenEngine = Literal["fast", "simulator"]
-KITCHEN_ENGINES: tuple[str, ...] = get_args(KitchenEngine)
+__all__ = ["KITCHEN_ENGINES", "KitchenEngine", "OvercookedGame"]
 _announced: set[tuple[str, str]] = set()  # (kitchen, reason) fallbacks already announced in this process
 
 
