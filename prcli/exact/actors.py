@@ -101,4 +101,4 @@ def observe(game: Game, states: Sequence[Hashable], agent: int) -> np.ndarray:
     """Stack ``agent``'s observations of ``states`` into one ``(n, *obs_shape)`` float32 array."""
     if not states:
         return np.zeros((0, *game.observation_shape(agent)), dtype=np.float32)
-    return np.stack([game.observation(s, agent) for s in states])
+    return game.observation_batch(states, agent)

@@ -106,6 +106,10 @@ class Game(ABC):
     def observation_shape(self, agent: int) -> tuple[int, ...]:
         """Shape of ``agent``'s observation."""
 
+    def observation_batch(self, states: Sequence[Hashable], agent: int) -> np.ndarray:
+        """``agent``'s observations of ``states`` (non-empty) stacked ``(n, *obs_shape)``; a game may batch it."""
+        return np.stack([self.observation(s, agent) for s in states])
+
     def default_policy_probs(self, agent: int, state: Hashable) -> np.ndarray:
         """The game file's on-policy behaviour for ``agent`` (uniform unless the game says otherwise)."""
         n = self.num_actions(agent)

@@ -263,6 +263,11 @@ class OvercookedGame(Game):
         """
         return self._encode(cast(KitchenState, state))[agent].copy()
 
+    def observation_batch(self, states: Sequence[Hashable], agent: int) -> np.ndarray:
+        """:meth:`observation` of every state, stacked (the stack is the copy: no per-state one)."""
+        encode = self._encode
+        return np.stack([encode(s)[agent] for s in states])
+
     def observation_shape(self, agent: int) -> tuple[int, ...]:
         return self._obs_shape
 

@@ -81,11 +81,12 @@ class PrimPowerReward:
         shapes = []
         for j in self.coplayers:
             cands = self._candidates(env, states, joint, j)
-            shapes.append(len(cands))
-            for cf in cands:
-                nxt, rew = env.game.step_batch(states, cf, self.rng)
-                all_next.extend(nxt)
-                all_rew.append(rew[:, ego])
+            m = len(cands)
+            shapes.append(m)
+            # one batched step over every candidate (rows candidate-major: the same order, and draws, as one call each)
+            nxt, rew = env.game.step_batch(list(states) * m, cands.reshape(m * n, -1), self.rng)
+            all_next.extend(nxt)
+            all_rew.append(rew[:, ego])
         q = np.concatenate(all_rew) + self.gamma * self.value.values(all_next)  # one batched value call
         on_policy, rest = q[:n], q[n:]
         powers, offset = [], 0
