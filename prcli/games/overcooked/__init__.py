@@ -7,6 +7,7 @@
 | :mod:`.encoding` | the observation (the simulator's lossless encoding, built from a value) |
 | :mod:`.randomise` | domain-randomised states (Sec. 6.3) |
 | :mod:`.engine` | :class:`FastKitchenEngine`, the step-exact fast step |
+| :mod:`.simulator` | the bridge to the simulator's objects (for the reference step) |
 | :mod:`.game` | :class:`OvercookedGame`: the Game contract, the simulator reference step, the engine switch, probes |
 | :mod:`.scripted` | the paper's three scripted strategies (imported on demand: it builds on :mod:`prcli.exact`) |
 """

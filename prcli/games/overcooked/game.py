@@ -41,18 +41,17 @@ import numpy as np
 from overcooked.mdp.actions import Action, Direction
 from overcooked.mdp.overcooked_mdp import (
     EVENT_TYPES,
-    ObjectState,
     OvercookedGridworld,
     OvercookedState,
     PlayerState,
     Recipe,
-    SoupState,
 )
 
 from prcli.errors import PrcliError, unknown_choice
 from prcli.games.base import KITCHEN_ENGINES, AdversaryProbe, Game, JointAction, KitchenEngine, Outcome
 from prcli.games.overcooked import encoding, randomise, spec
 from prcli.games.overcooked.engine import FastKitchenEngine
+from prcli.games.overcooked.simulator import SimState, item_of, sim_object
 from prcli.games.overcooked.state import (
     ACTION_NAMES,
     DEFAULT_ORDERS,
@@ -60,7 +59,6 @@ from prcli.games.overcooked.state import (
     INGREDIENTS,
     SIM_ACTIONS,
     Chef,
-    Item,
     KitchenState,
     KitchenStep,
     Pos,
@@ -70,37 +68,6 @@ from prcli.games.overcooked.state import (
 
 __all__ = ["KITCHEN_ENGINES", "KitchenEngine", "OvercookedGame"]
 _announced: set[tuple[str, str]] = set()  # (kitchen, reason) fallbacks already announced in this process
-
-
-class _SimState(OvercookedState):
-    """An ``OvercookedState`` built straight from a value; its order lists are precomputed, not re-sorted per call."""
-
-    def __init__(self, players: list[Any], objects: dict[Pos, Any], timestep: int, orders: list[Any]) -> None:
-        self.players = tuple(players)
-        self.objects = objects
-        self.timestep = timestep
-        self._all_orders = orders
-        self._bonus_orders: list[Any] = []
-
-    @property
-    def all_orders(self) -> list[Any]:
-        return self._all_orders
-
-    @property
-    def bonus_orders(self) -> list[Any]:
-        return self._bonus_orders
-
-
-def _sim_object(item: Item, pos: Pos) -> Any:
-    if isinstance(item, Soup):
-        return SoupState(pos, [ObjectState(i, pos) for i in item.ingredients], item.tick)
-    return ObjectState(item, pos)
-
-
-def _item(obj: Any) -> Item:
-    if obj.name == "soup":
-        return Soup(tuple(sorted(obj.ingredients)), int(obj._cooking_tick))
-    return str(obj.name)
 
 
 class OvercookedGame(Game):
@@ -287,18 +254,18 @@ class OvercookedGame(Game):
     def to_sim(self, state: KitchenState) -> OvercookedState:
         """A fresh simulator state for ``state`` (mutating it never touches ``state``)."""
         self._activate()
-        players = [PlayerState(c.pos, c.facing, None if c.held is None else _sim_object(c.held, c.pos)) for c in state.chefs]
-        objects = {pos: _sim_object(item, pos) for pos, item in state.objects}
-        return _SimState(players, objects, state.t, self._orders)
+        players = [PlayerState(c.pos, c.facing, None if c.held is None else sim_object(c.held, c.pos)) for c in state.chefs]
+        objects = {pos: sim_object(item, pos) for pos, item in state.objects}
+        return SimState(players, objects, state.t, self._orders)
 
     @staticmethod
     def from_sim(sim: OvercookedState) -> KitchenState:
         """The value of a simulator state."""
         chefs = tuple(
-            Chef(tuple(p.position), tuple(p.orientation), None if p.held_object is None else _item(p.held_object))
+            Chef(tuple(p.position), tuple(p.orientation), None if p.held_object is None else item_of(p.held_object))
             for p in sim.players
         )
-        objects = tuple(sorted((tuple(pos), _item(obj)) for pos, obj in sim.objects.items()))
+        objects = tuple(sorted((tuple(pos), item_of(obj)) for pos, obj in sim.objects.items()))
         return KitchenState(int(sim.timestep), chefs, objects)
 
     def use_engine(self, engine: str) -> str:
