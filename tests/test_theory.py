@@ -230,11 +230,16 @@ def test_sbpr_gap_shrinks_like_p_squared(seed: int, n_agents: int, n_actions: in
     def gap(p: float) -> float:
         return sbpr_value(game, policy, (0, 0), 0, p, gamma) - ev.objective((0, 0), 0, p)
 
-    g1, g2 = gap(1e-3), gap(5e-4)
+    g1, g2, g3 = gap(1e-3), gap(5e-4), gap(2.5e-4)
     if abs(g1) < 1e-13:  # e.g. no co-player ever has power: no second-order term either
-        assert abs(g2) < 1e-13
-    else:
-        assert 0.2 <= g2 / g1 <= 0.3  # = 1/4 + O(p): the leading term is quadratic
+        assert abs(g2) < 1e-13 and abs(g3) < 1e-13
+        return
+    # gap = C p² + D p³ + O(p⁴) with no linear term: gap/p² is affine in p, so halving p halves its change
+    # (a linear term L would make gap/p² ≈ L/p, whose change doubles). This also holds where C ≈ 0 and the
+    # cubic term leads (a case hypothesis found: gap ratio 0.1 at seed 20241633, same on the old code).
+    h1, h2, h3 = g1 / 1e-3**2, g2 / 5e-4**2, g3 / 2.5e-4**2
+    d1, d2 = h2 - h1, h3 - h2
+    assert abs(d2 - d1 / 2) <= 0.1 * abs(d1) + 1e-6 * max(1.0, abs(h1))
 
 
 def _sbpr_second_order(game: MarkovGame, policy: Policy, gamma: float) -> float:

@@ -18,11 +18,15 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Hashable, Sequence
-from typing import NamedTuple
+from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 
 JointAction = tuple[int, ...]
+#: how a kitchen steps: ``fast`` (the step-exact engine of our own) or ``simulator`` (the ``overcooked``
+#: simulator's own dynamics, the reference); the same results either way
+KitchenEngine = Literal["fast", "simulator"]
+KITCHEN_ENGINES: tuple[str, ...] = get_args(KitchenEngine)
 
 
 class Outcome(NamedTuple):
@@ -101,6 +105,10 @@ class Game(ABC):
     @abstractmethod
     def observation_shape(self, agent: int) -> tuple[int, ...]:
         """Shape of ``agent``'s observation."""
+
+    def observation_batch(self, states: Sequence[Hashable], agent: int) -> np.ndarray:
+        """``agent``'s observations of ``states`` (non-empty) stacked ``(n, *obs_shape)``; a game may batch it."""
+        return np.stack([self.observation(s, agent) for s in states])
 
     def default_policy_probs(self, agent: int, state: Hashable) -> np.ndarray:
         """The game file's on-policy behaviour for ``agent`` (uniform unless the game says otherwise)."""
