@@ -596,3 +596,44 @@ def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only
     assert trained == [0.0, -50000.0, -100000.0]  # w = 0/4, 2/4, then 4/4 (2 envs per vector step)
     with pytest.raises(PrcliError, match="no explosion penalty"):
         PenaltyRamp(load_game("close_pot_far_pot"), 10)
+
+
+def test_time_feature_adds_one_time_left_layer_and_keeps_the_rest() -> None:
+    from prcli.errors import PrcliError
+
+    plain, timed = load_game("close_pot_far_pot"), load_game("close_pot_far_pot", time_feature=True)
+    c, h, w = plain.observation_shape(0)
+    assert timed.observation_shape(0) == (c + 1, h, w) == timed.observation_shape(1)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        s = plain.random_state(rng)
+        for agent in (0, 1):
+            a, b = plain.observation(s, agent), timed.observation(s, agent)
+            assert np.array_equal(b[:c], a)
+            assert np.all(b[c] == np.float32((plain.horizon - s.t) / plain.horizon))
+    with pytest.raises(PrcliError, match="time_feature"):
+        load_game("attack_defense", time_feature=True)
+
+
+def test_a_time_feature_run_trains_and_loads_with_its_observation(tmp_path: Path) -> None:
+    from prcli.train.config import load_config
+    from prcli.train.rundir import load_run_actors
+    from prcli.train.trainer import start_run
+
+    cfg = load_config(
+        None,
+        {
+            "env": "close_pot_far_pot",
+            "method": "baseline",
+            "total_steps": 840,
+            "agent_phase_steps": 840,
+            "n_envs": 8,
+            "time_feature": True,
+            "ppo": {"n_steps": 105, "batch_size": 420},
+        },
+    )
+    start_run(cfg, tmp_path / "run", progress=False)
+    _, game, actors = load_run_actors(tmp_path / "run")
+    assert game.observation_shape(0)[0] == 27
+    s = game.initial_state()  # type: ignore[attr-defined]
+    assert actors[0].probs([s], game.observation_batch([s], 0)).shape == (1, 6)

@@ -175,3 +175,12 @@ def test_dr_schedule_reaches_every_env(tmp_path: Path) -> None:
     assert [r["train/dr_prob"] for r in rows] == [1.0, 0.5, 0.0]
     envs = [m.get_env() for m in [*trainer.agents.values(), *trainer.adversaries.values()]]
     assert len(envs) == 4 and all(e.dr_prob == 0.0 for e in envs)  # type: ignore[union-attr]
+
+
+def test_stop_at_task_reward_ends_after_the_first_evaluation_that_reaches_it(tmp_path: Path) -> None:
+    # attack_defense's baseline reaches its task optimum (X, X) quickly: stop at the first evaluation that shows it
+    cfg = _cfg(method="baseline", total_steps=512 * 8, eval_every=1, stop_at_task_reward=-1e9)
+    out = start_run(cfg, tmp_path / "run", progress=False)
+    assert out["training"]["stopped"] == "task_reward_reached" and out["training"]["iterations"] == 1
+    full = start_run(cfg.model_copy(update={"stop_at_task_reward": None}), tmp_path / "full", progress=False)
+    assert full["training"]["iterations"] == 8 and full["training"]["stopped"] == "completed"

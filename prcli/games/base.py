@@ -66,6 +66,8 @@ class Game(ABC):
     has_shaping: bool = False
     #: an Overcooked kitchen: scripted strategies and frame rendering apply
     is_kitchen: bool = False
+    #: offers :meth:`use_time_feature` (a time-left observation feature)
+    supports_time_feature: bool = False
     #: the team reward of one explosion (the Explosion kitchen; 0 = no explosions)
     explosion_penalty: float = 0.0
 
@@ -126,6 +128,10 @@ class Game(ABC):
     def shaped_reward(self, state: Hashable, joint_action: JointAction) -> float:
         """The training-only shaping reward of one joint step (only where ``has_shaping``)."""
         raise NotImplementedError(f"game {self.name!r} has no shaping reward")
+
+    def use_time_feature(self) -> None:
+        """Add the time left to every observation (only where ``supports_time_feature``)."""
+        raise NotImplementedError(f"game {self.name!r} has no time feature")
 
     def probe_states(self) -> dict[str, AdversaryProbe]:
         """Named states whose worst deviation is known, for logging the learned adversaries (Fig. 4c)."""

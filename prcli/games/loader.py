@@ -90,10 +90,11 @@ def use_kitchen_engine(game: Game, engine: str) -> Game:
     return game
 
 
-def load_game(game: str | Path, *, kitchen_engine: str | None = None) -> Game:
+def load_game(game: str | Path, *, kitchen_engine: str | None = None, time_feature: bool = False) -> Game:
     """Load a game by name in ``envs/`` or by path to a game file.
 
     ``kitchen_engine``: how a kitchen steps (:func:`use_kitchen_engine`); None keeps the kitchen's default (``fast``).
+    ``time_feature``: add the time left to the observations (games that declare ``supports_time_feature``).
     """
     path = Path(game)
     if path.suffix not in GAME_SUFFIXES or not path.exists():
@@ -112,4 +113,8 @@ def load_game(game: str | Path, *, kitchen_engine: str | None = None) -> Game:
         out = GAME_TYPES[kind](name, spec)
     except GameFileError as e:
         raise GameFileError(f"{path}: {e}") from e
+    if time_feature:
+        if not out.supports_time_feature:
+            raise PrcliError(f"time_feature: game {out.name!r} has no time-left observation feature (the kitchens do)")
+        out.use_time_feature()
     return out if kitchen_engine is None else use_kitchen_engine(out, kitchen_engine)

@@ -10,6 +10,7 @@ from pydantic import ConfigDict, Field, ValidationError, field_validator, model_
 
 from prcli.configs import Strict, find_config, format_validation_error, merge_mappings
 from prcli.errors import PrcliError
+from prcli.games import Game, load_game
 from prcli.games.base import KitchenEngine
 from prcli.train.methods import METHODS, REGISTRY
 
@@ -95,6 +96,16 @@ class TrainConfig(Strict):
     time_budget_s: float | None = Field(
         None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
     )
+    time_feature: bool = Field(
+        False,
+        description="Kitchens: a time-left layer (T − t)/T in the observation (finite-horizon values are not Markov "
+        "without it; the simulator's encoding has only the urgency bit).",
+    )
+    stop_at_task_reward: float | None = Field(
+        None,
+        description="Stop after the first ground-truth evaluation whose task reward reaches this (time-to-result "
+        "benchmarks, e.g. 140 = 7 soups in Close-Pot-Far-Pot); None = train the whole budget.",
+    )
     threads: int = Field(1, ge=1, description="torch threads for this run.")
     kitchen_engine: KitchenEngine = Field(
         "fast",
@@ -132,6 +143,10 @@ class TrainConfig(Strict):
     def iterations(self) -> int:
         """Number of alternation iterations implied by ``total_steps`` (derived, never written back)."""
         return max(1, -(-self.total_steps // self.phase_steps))
+
+    def load_game(self, kitchen_engine: str | None = None) -> Game:
+        """The run's game as it was trained: its engine (or ``kitchen_engine``) and observation options."""
+        return load_game(self.env, kitchen_engine=kitchen_engine or self.kitchen_engine, time_feature=self.time_feature)
 
     def dr_prob_at(self, iteration: int) -> float:
         """The DR probability of (0-based) ``iteration`` under the schedule."""

@@ -137,7 +137,7 @@ def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[T
     The game steps with ``kitchen_engine``, default the run config's (``fast`` for runs that predate the key).
     """
     cfg = load_run_config(run_dir)
-    game = load_game(cfg.env, kitchen_engine=kitchen_engine or cfg.kitchen_engine)
+    game = cfg.load_game(kitchen_engine)
     actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
     for i in learners:
@@ -218,7 +218,7 @@ def resolve_actors(
     if run_dir is not None:
         cfg, game, actors = load_run_actors(run_dir, kitchen_engine)
         if env is not None and env != cfg.env:  # the run's policies in another game of the same shapes
-            target = load_game(env, kitchen_engine=kitchen_engine or cfg.kitchen_engine)
+            target = load_game(env, kitchen_engine=kitchen_engine or cfg.kitchen_engine, time_feature=cfg.time_feature)
             game, actors = target, transfer_actors(cfg, game, actors, target)
     elif env is not None:
         game = load_game(env, kitchen_engine=kitchen_engine)

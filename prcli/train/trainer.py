@@ -25,7 +25,7 @@ from tqdm.auto import tqdm
 
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
-from prcli.games import Game, load_game
+from prcli.games import Game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn, observe
 from prcli.io import atomic_write_json, atomic_write_text
 from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adversary_agreement
@@ -75,7 +75,7 @@ class AlternatingTrainer:
 
     def __init__(self, config: TrainConfig, run_dir: Path, *, progress: bool = True) -> None:
         self.cfg, self.run_dir, self.progress = config, Path(run_dir), progress
-        self.game: Game = load_game(config.env, kitchen_engine=config.kitchen_engine)
+        self.game: Game = config.load_game()
         seed_everything(config.seed)
         torch.set_num_threads(config.threads)
         self.learners = self._learners()
@@ -326,6 +326,10 @@ class AlternatingTrainer:
                 task=f"{np.nanmean([v for k, v in row.items() if k.startswith('train/task_return')]):.3g}",
                 power=f"{np.nanmean([v for k, v in row.items() if k.startswith('power/estimate')]):.3g}",
             )
+            target = cfg.stop_at_task_reward
+            if target is not None and "eval" in row and row["eval"]["task_reward"] >= target:
+                stopped = "task_reward_reached"
+                break
         bar.close()
         last = self._last_eval if self._last_eval_iteration == self.iteration else None
         final = dict(last if last is not None else self.evaluate())

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 N_LAYERS = 26
 TERRAIN_LAYERS = "PXOTDS"  # pot, counter, onion/tomato/dish dispensers, serving
 ONIONS_IN_POT, TOMATOES_IN_POT, ONIONS_IN_SOUP, TOMATOES_IN_SOUP, COOK_TIME_LEFT, SOUP_DONE = range(16, 22)
-DISHES, ONIONS, TOMATOES, URGENCY = range(22, 26)
+DISHES, ONIONS, TOMATOES, URGENCY = range(22, 26)  # then N_LAYERS: the time-left layer, when the game has it
 ORIENTATION_INDEX = {d: k for k, d in enumerate(Direction.INDEX_TO_DIRECTION)}
 
 
@@ -59,6 +59,8 @@ def encode_both(game: OvercookedGame, state: KitchenState) -> tuple[np.ndarray, 
                 shared[SOUP_DONE, y, x] += item.tick >= game.cook_time
             else:  # a soup outside a pot counts as done
                 shared[SOUP_DONE, y, x] += 1
+    if game.time_feature:  # the optional time-left layer after the simulator's 26
+        shared[N_LAYERS] = (game.horizon - state.t) / game.horizon
     views = []
     for agent in range(game.num_agents):
         view = shared.copy()

@@ -89,6 +89,7 @@ class OvercookedGame(Game):
     supports_random_states = True
     has_shaping = True
     is_kitchen = True
+    supports_time_feature = True
 
     def __init__(
         self,
@@ -130,9 +131,21 @@ class OvercookedGame(Game):
         self.engine: str = "simulator"  # the engine in use; set (with the memo self._step) by use_engine
         self._step: Any = None
         w, h = self.mdp.shape
+        self.time_feature = False  # the time-left layer (use_time_feature)
         self._obs_shape = (encoding.N_LAYERS, h, w)
         self._terrain_layers = encoding.terrain_layers(self.mdp.terrain_mtx)
         self.use_engine(engine)
+
+    def use_time_feature(self) -> None:
+        """Append a time-left layer, ``(T − t) / T`` in every cell, to both chefs' observations.
+
+        A finite-horizon value is not Markov in the simulator's encoding, which carries time only as the
+        urgency bit (T − t < 40): a time-blind critic cannot tell a delay that costs a soup at the horizon
+        from one that costs a step (issue 13's diagnosis). Policies trained with it need it to evaluate.
+        """
+        self.time_feature = True
+        self._obs_shape = (encoding.N_LAYERS + 1, *self._obs_shape[1:])
+        self._encode.cache_clear()
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
