@@ -9,6 +9,7 @@ base: configs/close_pot_far_pot.yaml
 lambda: 0.25
 seeds: [0]
 overrides:
+  threads: 1                # the two pilot sweeps run side by side, one worker each: one torch thread per run
   total_steps: 483_840      # 36 iterations per chef (twice the committed Table 4 budget)
   shaping_anneal_steps: 483_840
 rows:

@@ -10,6 +10,7 @@ base: configs/close_pot_far_pot.yaml
 lambda: 0.25
 seeds: [0, 1, 2]
 overrides:
+  threads: 1                # the two pilot sweeps run side by side, one worker each: one torch thread per run
   total_steps: 483_840      # cap: 36 iterations per chef; runs stop at 7 soups
   eval_every: 1
   stop_at_task_reward: 140
