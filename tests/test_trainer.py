@@ -97,14 +97,78 @@ def test_resume_and_reuse_take_the_callers_threads(tmp_path: Path, monkeypatch: 
     assert run_or_reuse(_cfg(threads=2), run) == (out, "reused")
 
 
-def test_corrupt_checkpoint_is_reported(tmp_path: Path) -> None:
+def _snapshot(run: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(run)): p.read_bytes() for p in sorted(run.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize(
+    ("victim", "content"),
+    [
+        ("agent_player_1.zip", None),
+        ("adversary_player_1_vs_player_0.zip", None),
+        ("state.json", None),
+        ("agent_player_0.zip", b"not a zip"),
+    ],
+)
+def test_corrupt_checkpoint_is_reported_and_touches_nothing(tmp_path: Path, victim: str, content: bytes | None) -> None:
+    """A bad checkpoint fails before any log is opened: every file in the run directory stays byte-identical."""
     run = tmp_path / "run"
     cfg = _cfg(method="prim", total_steps=512)
     start_run(cfg, run, progress=False)
     (run / "eval.json").unlink()
-    (run / "models" / "agent_player_0.zip").write_bytes(b"not a zip")
+    path = run / "models" / victim
+    path.write_bytes(content if content is not None else path.read_bytes()[: path.stat().st_size // 2])  # truncated
+    before = _snapshot(run)
+    assert any(k.endswith("progress.csv") and v for k, v in before.items())
     with pytest.raises(PrcliError, match="corrupt or incomplete checkpoint"):
         resume_run(run, progress=False)
+    assert _snapshot(run) == before
+
+
+def test_resume_without_models_refuses_and_touches_nothing(tmp_path: Path) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    start_run(_cfg(method="prim", total_steps=512), run, progress=False)
+    (run / "eval.json").unlink()
+    shutil.rmtree(run / "models")
+    before = _snapshot(run)
+    with pytest.raises(PrcliError, match="no checkpoint to resume from"):
+        resume_run(run, progress=False)
+    assert _snapshot(run) == before
+
+
+def _progress_steps(path: Path) -> list[int]:
+    import csv
+
+    rows = list(csv.DictReader(path.open()))
+    return [int(float(r["time/total_timesteps"])) for r in rows if r.get("time/total_timesteps")]
+
+
+def test_resume_continues_sb3_progress_csv(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """An interrupted run and its resume leave one progress.csv per model, as an uninterrupted run would."""
+    whole = tmp_path / "whole"
+    start_run(_cfg(method="prim", **{"lambda": 0.5}), whole, progress=False)
+    run, calls = tmp_path / "run", {"n": 0}
+    original = AlternatingTrainer._train_adversaries
+
+    def flaky(self, row):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        if calls["n"] == 2:  # iteration 2: the agents have logged rows past the checkpoint
+            raise KeyboardInterrupt
+        original(self, row)
+
+    monkeypatch.setattr(AlternatingTrainer, "_train_adversaries", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        start_run(_cfg(method="prim", **{"lambda": 0.5}), run, progress=False)
+    monkeypatch.setattr(AlternatingTrainer, "_train_adversaries", original)
+    resume_run(run, progress=False)
+    for name in ["agent_player_0", "agent_player_1", "adversary_player_1_vs_player_0"]:
+        steps = _progress_steps(run / "logs" / name / "progress.csv")
+        assert steps and steps == _progress_steps(whole / "logs" / name / "progress.csv"), name
+        assert len(list((run / "logs" / name).glob("events.out.tfevents*"))) == 2  # TensorBoard: a new file, same dir
+    rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [1, 2, 3]
 
 
 @pytest.mark.parametrize(

@@ -20,7 +20,7 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import configure
+from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
 from tqdm.auto import tqdm
 
 from prcli.errors import PrcliError
@@ -147,6 +147,7 @@ class AlternatingTrainer:
         self.elapsed_s = 0.0  # training wall time over all sessions of this run (for time budgets)
         self._last_eval: dict[str, Any] | None = None
         self._last_eval_iteration = -1
+        self._logs_open = False
         self.task_values = {
             i: TaskValueNet(self.game, i, config.network.hidden, gamma=config.ppo.gamma)
             for i in self.learners
@@ -245,8 +246,23 @@ class AlternatingTrainer:
                 )
                 self.adversaries[(i, j)] = self._ppo(adv_env, cfg.adversary_ppo, cfg.seed + 1000 + 10 * i + j)
                 self.adv_actors[(i, j)] = ModelActor(self.adversaries[(i, j)])
+
+    def open_logs(self) -> None:
+        """Give every model its SB3 logger: ``logs/<model>/progress.csv`` (appended to) and TensorBoard events.
+
+        Called by :meth:`train`, never at construction, so that a resume that fails to load its checkpoint
+        has opened (and truncated) nothing. On a resume the CSV rows past the checkpoint are dropped first
+        (they will be recomputed); TensorBoard gets a new event file in the same directory.
+        """
+        if self._logs_open:
+            return
         for name, model in self._models().items():
-            model.set_logger(configure(str(self.run_dir / "logs" / name), ["csv", "tensorboard"]))
+            folder = self.run_dir / "logs" / name
+            folder.mkdir(parents=True, exist_ok=True)
+            csv_path = folder / "progress.csv"
+            _truncate_progress(csv_path, int(model.num_timesteps))
+            model.set_logger(Logger(str(folder), [AppendingCSVOutputFormat(str(csv_path)), TensorBoardOutputFormat(str(folder))]))
+        self._logs_open = True
 
     def _models(self) -> dict[str, PPO]:
         out = {f"agent_{self.game.agents[i]}": m for i, m in self.agents.items()}
@@ -276,10 +292,18 @@ class AlternatingTrainer:
         shutil.rmtree(old, ignore_errors=True)
 
     def load_checkpoint(self) -> None:
-        """Restore models and iteration from ``models/`` (raises ``PrcliError`` if corrupt)."""
+        """Restore models and iteration from ``models/`` (raises ``PrcliError`` if missing or corrupt).
+
+        Everything is read into memory before anything in the run directory is written.
+        """
         d = self.run_dir / "models"
         if not d.is_dir() and (self.run_dir / "models.old").is_dir():
             d = self.run_dir / "models.old"  # killed between the two renames of save_checkpoint
+        if not d.is_dir():
+            raise PrcliError(
+                f"{self.run_dir}: no checkpoint to resume from (models/ is missing); "
+                "start a new run with another --out, or move this directory away"
+            )
         try:
             state = json.loads((d / "state.json").read_text())
             for name, model in self._models().items():
@@ -291,7 +315,7 @@ class AlternatingTrainer:
                 net.net.load_state_dict(torch.load(d / f"task_value_{self.game.agents[i]}.pt"))
             self.iteration = int(state["iteration"])
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
-        except (OSError, ValueError, KeyError, RuntimeError, json.JSONDecodeError) as e:
+        except Exception as e:  # noqa: BLE001 - any unzip/unpickle/parse failure means a corrupt checkpoint
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
 
     # ---- training -------------------------------------------------------------------------
@@ -339,6 +363,7 @@ class AlternatingTrainer:
             )
             for i in self.learners
         }
+        self.open_logs()
         bar = tqdm(
             total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} λ={cfg.lam:g}", unit="it", disable=not self.progress
         )
@@ -417,12 +442,17 @@ def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> d
     return trainer.train()
 
 
-def resume_run(run_dir: Path, *, progress: bool = True, threads: int | None = None) -> dict[str, Any]:
+def resume_run(
+    run_dir: Path, *, progress: bool = True, threads: int | None = None, restart_unstarted: bool = False
+) -> dict[str, Any]:
     """Continue an interrupted run from its last checkpoint, on ``threads`` torch threads if given.
 
     The thread count is the caller's resource, not the run's identity: a run started with 2 threads and
     resumed by a sweep that gives each worker 1 must use 1, or the two workers' intra-op threads
     oversubscribe the cores (4-5x slower, ``benchmarks/explosion_slowdown.py``).
+
+    A run without a checkpoint (``models/`` missing) is refused, unless ``restart_unstarted`` and it
+    never logged an iteration either (a sweep worker killed in its first iteration): that run starts over.
     """
     from prcli.train.rundir import load_run_config
 
@@ -431,10 +461,19 @@ def resume_run(run_dir: Path, *, progress: bool = True, threads: int | None = No
         cfg = cfg.model_copy(update={"threads": threads})
     if (run_dir / "eval.json").exists():
         raise PrcliError(f"{run_dir} is finished (eval.json exists); nothing to resume — start a new run with --out")
+    checkpointed = (run_dir / "models").is_dir() or (run_dir / "models.old").is_dir()
+    metrics = run_dir / "metrics.jsonl"
+    unstarted = not metrics.is_file() or not metrics.read_text().strip()
+    if not checkpointed and restart_unstarted and unstarted:
+        return AlternatingTrainer(cfg, run_dir, progress=progress).train()
+    if not checkpointed:
+        raise PrcliError(
+            f"{run_dir}: no checkpoint to resume from (models/ is missing); "
+            "start a new run with another --out, or move this directory away"
+        )
     trainer = AlternatingTrainer(cfg, run_dir, progress=progress)
-    if (run_dir / "models").exists() or (run_dir / "models.old").exists():
-        trainer.load_checkpoint()
-        _truncate_metrics(run_dir / "metrics.jsonl", trainer.iteration)
+    trainer.load_checkpoint()  # validates state.json, every model and task-value net; writes nothing
+    _truncate_metrics(run_dir / "metrics.jsonl", trainer.iteration)
     return trainer.train()
 
 
@@ -446,8 +485,54 @@ def run_or_reuse(config: TrainConfig, run_dir: Path, *, progress: bool = False) 
             raise PrcliError(f"{run_dir} holds a finished run with a different config; move it away or choose another directory")
         return json.loads((run_dir / "eval.json").read_text()), "reused"
     if (run_dir / "config.yaml").exists():
-        return resume_run(run_dir, progress=progress, threads=config.threads), "resumed"
+        return resume_run(run_dir, progress=progress, threads=config.threads, restart_unstarted=True), "resumed"
     return start_run(config, run_dir, progress=progress), "trained"
+
+
+class AppendingCSVOutputFormat(CSVOutputFormat):
+    """SB3's CSV writer, continuing an existing ``progress.csv`` instead of truncating it (``"w+"``).
+
+    The file is opened ``"r+"`` so that SB3's rewrite of the header when new keys appear (seek to 0,
+    rewrite every line) still works; the existing header's keys are the starting columns.
+    """
+
+    def __init__(self, filename: str) -> None:
+        path = Path(filename)
+        if not path.is_file() or path.stat().st_size == 0:
+            super().__init__(filename)
+            return
+        self.file = open(path, "r+")  # noqa: SIM115 - closed by Logger.close like SB3's own
+        header = self.file.readline().rstrip("\n")
+        self.keys = header.split(",") if header else []
+        self.separator, self.quotechar = ",", '"'
+        self.file.seek(0, 2)
+
+
+def _truncate_progress(path: Path, num_timesteps: int) -> None:
+    """Drop ``progress.csv`` rows logged past the checkpoint (``time/total_timesteps`` beyond it)."""
+    import csv
+    import io
+
+    if not path.is_file() or path.stat().st_size == 0:
+        return
+    text = path.read_text()
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows or "time/total_timesteps" not in rows[0]:
+        return
+    col = rows[0].index("time/total_timesteps")
+
+    def past(row: list[str]) -> bool:
+        try:
+            return float(row[col]) > num_timesteps
+        except (IndexError, ValueError):
+            return False
+
+    keep = [r for r in rows[1:] if not past(r)]
+    if len(keep) == len(rows) - 1:
+        return
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerows([rows[0], *keep])
+    atomic_write_text(path, buf.getvalue())
 
 
 def _truncate_metrics(path: Path, iteration: int) -> None:
