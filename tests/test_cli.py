@@ -104,10 +104,16 @@ def test_train_then_eval_matches_solve(tmp_path: Path) -> None:
     # a second train into the same directory refuses and overwrites nothing
     before = (run / "eval.json").read_bytes()
     again = runner.invoke(app, args)
-    assert again.exit_code == 2 and "already holds a run" in again.stderr
+    assert again.exit_code == 2 and "already holds a finished run" in again.stderr
+    assert "prcli eval" in again.stderr and "--resume" not in again.stderr  # the advice is not a dead end
     assert (run / "eval.json").read_bytes() == before
     finished = runner.invoke(app, ["train", "--resume", str(run), "--no-progress"])
-    assert finished.exit_code == 2 and "is finished" in finished.stderr
+    assert finished.exit_code == 2 and "is finished" in finished.stderr and "prcli eval" in finished.stderr
+    # an unfinished run in the directory: the advice is --resume
+    (run / "eval.json").unlink()
+    unfinished = runner.invoke(app, args)
+    assert unfinished.exit_code == 2 and "already holds an unfinished run" in unfinished.stderr
+    assert f"prcli train --resume {run}" in unfinished.stderr
 
 
 def test_eval_fixed_policies_equals_solve() -> None:

@@ -70,8 +70,9 @@ def test_interrupted_run_resumes_from_checkpoint(tmp_path: Path, monkeypatch: py
     assert json.loads((run / "models" / "state.json").read_text())["iteration"] == 3
     with pytest.raises(PrcliError, match="is finished"):
         resume_run(run, progress=False)
-    with pytest.raises(PrcliError, match="already holds a run"):
+    with pytest.raises(PrcliError, match="already holds a finished run; evaluate it with `prcli eval") as e:
         start_run(_cfg(), run, progress=False)
+    assert "--resume" not in str(e.value)  # resuming a finished run is a dead end
 
 
 def test_resume_and_reuse_take_the_callers_threads(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -428,8 +428,14 @@ class _LazyCritic:
 def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
     """Train a new run into ``run_dir`` (which must not already hold a run)."""
     if (run_dir / "config.yaml").exists():
+        if (run_dir / "eval.json").exists():
+            raise PrcliError(
+                f"{run_dir} already holds a finished run; evaluate it with `prcli eval {run_dir}` "
+                "(or `prcli render` / `prcli stress`), or train a new one with another --out"
+            )
         raise PrcliError(
-            f"{run_dir} already holds a run; continue it with `prcli train --resume {run_dir}` or choose another --out"
+            f"{run_dir} already holds an unfinished run; continue it with `prcli train --resume {run_dir}` "
+            "or choose another --out"
         )
     existed = run_dir.exists()
     try:
@@ -460,7 +466,10 @@ def resume_run(
     if threads is not None:
         cfg = cfg.model_copy(update={"threads": threads})
     if (run_dir / "eval.json").exists():
-        raise PrcliError(f"{run_dir} is finished (eval.json exists); nothing to resume — start a new run with --out")
+        raise PrcliError(
+            f"{run_dir} is finished (eval.json exists); nothing to resume — evaluate it with `prcli eval {run_dir}`, "
+            "or start a new run with another --out"
+        )
     checkpointed = (run_dir / "models").is_dir() or (run_dir / "models.old").is_dir()
     metrics = run_dir / "metrics.jsonl"
     unstarted = not metrics.is_file() or not metrics.read_text().strip()
