@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import contextvars
 import json
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -17,18 +19,66 @@ from prcli.errors import PrcliError
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
+#: (temporary file, target) pairs held back by an active :func:`no_clobber` block
+_STAGED: contextvars.ContextVar[list[tuple[Path, Path]] | None] = contextvars.ContextVar("prcli_staged", default=None)
+
+
 def atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
-    """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it into place."""
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it into place.
+
+    Inside a :func:`no_clobber` block the rename waits for the end of the block.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
     tmp = Path(tmp_name)
+    staged = _STAGED.get()
     try:
         write(tmp)
+        if staged is not None:
+            staged.append((tmp, path))
+            return path
         os.replace(tmp, path)
     finally:
-        tmp.unlink(missing_ok=True)
+        if staged is None or (tmp, path) not in staged:
+            tmp.unlink(missing_ok=True)
     return path
+
+
+@contextmanager
+def no_clobber(force: bool = False, hint: str = "write elsewhere with --out") -> Iterator[None]:
+    """All-or-nothing outputs that never silently replace a file with different content.
+
+    Every :func:`atomic_write` in the block is held back; at its end, if any target exists with other
+    content and not ``force``, nothing is written and a ``PrcliError`` names the file. Identical
+    targets are left untouched.
+    """
+    staged: list[tuple[Path, Path]] = []
+    token = _STAGED.set(staged)
+
+    def drop() -> None:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+
+    try:
+        yield
+    except BaseException:
+        drop()
+        raise
+    finally:
+        _STAGED.reset(token)
+    conflicts = [dst for tmp, dst in staged if dst.is_file() and dst.read_bytes() != tmp.read_bytes()]
+    if conflicts and not force:
+        drop()
+        more = f" (and {len(conflicts) - 1} more)" if len(conflicts) > 1 else ""
+        raise PrcliError(
+            f"{conflicts[0]} exists with different content{more}; nothing written: {hint}, or pass --force to replace it"
+        )
+    for tmp, dst in staged:
+        if dst.is_file() and dst.read_bytes() == tmp.read_bytes():
+            tmp.unlink(missing_ok=True)
+        else:
+            os.replace(tmp, dst)
 
 
 def atomic_write_text(path: Path, text: str) -> Path:

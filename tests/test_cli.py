@@ -71,6 +71,14 @@ def test_plot_payoffs_writes_pngs(tmp_path: Path) -> None:
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     assert not list(tmp_path.glob(".*"))  # no temporary files left behind
+    # the default out is results/figures, where the committed figures are: a different file is never replaced silently
+    (tmp_path / "larger_attack_defense_pareto.png").write_bytes(b"committed figure")
+    again = runner.invoke(app, ["plot", "payoffs", "larger_attack_defense", "--out", str(tmp_path)])
+    assert again.exit_code == 2 and "exists with different content" in again.stderr
+    assert (tmp_path / "larger_attack_defense_pareto.png").read_bytes() == b"committed figure"
+    assert not list(tmp_path.glob(".*"))
+    forced = runner.invoke(app, ["plot", "payoffs", "larger_attack_defense", "--out", str(tmp_path), "--force"])
+    assert forced.exit_code == 0 and (tmp_path / "larger_attack_defense_pareto.png").read_bytes()[:4] == b"\x89PNG"
 
 
 ASSETS = Path(__file__).parent / "assets"

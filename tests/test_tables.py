@@ -163,7 +163,46 @@ def test_default_results_dir_needs_a_sweep(tmp_path: Path, monkeypatch: pytest.M
     (tmp_path / "results" / "runs" / "s" / "sweep.json").write_text(json.dumps({"rows": [{"name": "prim"}]}))
     result = runner.invoke(app, ["table", "--format", "md"])
     assert result.exit_code == 0, result.output
-    assert (tmp_path / "results" / "tables" / "close_pot_far_pot.md").is_file()
+    assert (tmp_path / "results" / "runs" / "tables" / "close_pot_far_pot.md").is_file()
+    assert not (tmp_path / "results" / "tables").exists()
+
+
+def test_table_never_clobbers_committed_tables(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """`prcli table results/runs` over smoke runs, in a clone: the committed Table 4 stays byte-identical."""
+    import shutil
+
+    repo = Path(__file__).resolve().parents[1]
+    shutil.copytree(repo / "results" / "tables", tmp_path / "results" / "tables")
+    committed = {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir()}
+    monkeypatch.chdir(tmp_path)
+    make_run(tmp_path / "results" / "runs", "close_pot_far_pot__prim", 0, task=1.0, power=(2.0, 2.0), meta=False)
+    result = runner.invoke(app, ["table", "results/runs"])
+    assert result.exit_code == 0, result.output
+    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir()} == committed
+    assert (tmp_path / "results" / "runs" / "tables" / "close_pot_far_pot.md").is_file()  # next to the input
+    # an explicit --out onto the committed tables refuses (nothing written), --force replaces
+    result = runner.invoke(app, ["table", "results/runs", "--out", "results/tables"])
+    assert result.exit_code == 2 and "exists with different content" in result.stderr and "--force" in result.stderr
+    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir()} == committed
+    assert runner.invoke(app, ["table", "results/runs", "--out", "results/tables", "--force"]).exit_code == 0
+    assert (tmp_path / "results" / "tables" / "close_pot_far_pot.md").read_bytes() != committed["close_pot_far_pot.md"]
+    # the same content again is not a conflict
+    assert runner.invoke(app, ["table", "results/runs", "--out", "results/tables"]).exit_code == 0
+
+
+def test_committed_tables_regenerate_byte_identical(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The README's regeneration command reproduces Table 4 exactly, so it needs no --force."""
+    import sys
+
+    repo = Path(__file__).resolve().parents[1]
+    args = ["table", str(repo / "results/sweeps/table4_close_pot_far_pot"), "--reference", "paper"]
+    monkeypatch.setattr(sys, "argv", ["prcli", "table", "results/sweeps/table4_close_pot_far_pot", "--reference", "paper"])
+    result = runner.invoke(app, [*args, "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    for fmt in ("md", "tex", "csv"):
+        assert (tmp_path / f"close_pot_far_pot.{fmt}").read_bytes() == (
+            repo / f"results/tables/close_pot_far_pot.{fmt}"
+        ).read_bytes()
 
 
 def test_repeated_seed_in_a_row_is_an_error(tmp_path: Path) -> None:

@@ -20,6 +20,7 @@ GameArg = Annotated[str, typer.Argument(help="A game name in envs/ (see `prcli g
 EgoOpt = Annotated[str, typer.Option("--ego", help="Ego agent, by name or index.")]
 AggOpt = Annotated[str, typer.Option("--aggregate", help="Combine power over co-players: mean | max | sum.")]
 GammaOpt = Annotated[float, typer.Option("--gamma", help="Discount on task reward and power, in (0, 1].")]
+ForceOpt = Annotated[bool, typer.Option("--force", help="Replace existing output files whose content differs (default: refuse).")]
 
 
 def boundary(fn: F) -> F:

@@ -10,7 +10,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from prcli.cli.common import AggOpt, EgoOpt, GameArg, GammaOpt, boundary, check_gamma, console
+from prcli.cli.common import AggOpt, EgoOpt, ForceOpt, GameArg, GammaOpt, boundary, check_gamma, console
 from prcli.errors import PrcliError
 
 
@@ -122,13 +122,20 @@ def plot_payoffs_cmd(
     lambda_max: Annotated[float, typer.Option(help="Right end of the λ axis.")] = 1.0,
     aggregate: AggOpt = "mean",
     out: Annotated[Path, typer.Option(help="Directory for the PNGs.")] = Path("results/figures"),
+    force: ForceOpt = False,
 ) -> None:
-    """Each action's regularised value vs λ (Fig 2a/2b) and the task-vs-power Pareto frontier (Fig 2c)."""
+    """Each action's regularised value vs λ (Fig 2a/2b) and the task-vs-power Pareto frontier (Fig 2c).
+
+    An existing figure with different content (e.g. a committed one in results/figures) is not replaced without --force.
+    """
     from prcli.exact.power import check_aggregate
     from prcli.exact.solve import solve
     from prcli.games import load_game
+    from prcli.io import no_clobber
     from prcli.report.payoff_plots import plot_payoffs
 
     sol = solve(load_game(game), [0.0], ego=ego, lambda_max=lambda_max, aggregate=check_aggregate(aggregate))
-    for path in plot_payoffs(sol, out):
+    with no_clobber(force):
+        paths = plot_payoffs(sol, out)
+    for path in paths:
         console.print(f"wrote {path}")

@@ -9,7 +9,7 @@ from typing import Annotated, Any
 
 import typer
 
-from prcli.cli.common import boundary, console
+from prcli.cli.common import ForceOpt, boundary, console
 from prcli.errors import PrcliError
 from prcli.evaluate.stress import RunPolicies
 from prcli.games.base import Game
@@ -83,7 +83,6 @@ def _stress(
         return
     _print_table(res)
     if out is not None:
-
         console.print(f"wrote {out}")
 
 
@@ -163,14 +162,16 @@ def _print_table(res: dict[str, Any]) -> None:
 def stress_table_cmd(
     results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files of one game (one per policy).")],
     out: Annotated[Path, typer.Option(help="Markdown file to write.")],
+    force: ForceOpt = False,
 ) -> None:
     """Tabulate stress results: rows = policies (methods), columns = fault models."""
-    from prcli.io import atomic_write_text
+    from prcli.io import atomic_write_text, no_clobber
     from prcli.report.stress_tables import load_results, stress_markdown
 
     loaded = load_results(results)
     command = "prcli stress-table " + " ".join(str(p) for p in results) + f" --out {out}"
-    atomic_write_text(out, stress_markdown(loaded, command))
+    with no_clobber(force):
+        atomic_write_text(out, stress_markdown(loaded, command))
     console.print(f"wrote {out}")
 
 
@@ -178,8 +179,12 @@ def stress_table_cmd(
 def plot_stress_cmd(
     results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files named <game>__<policy>__<tag>.json.")],
     out: Annotated[Path, typer.Option(help="PNG to write.")],
+    force: ForceOpt = False,
 ) -> None:
     """Ego return vs random-fault probability q and vs adversarial deviation length k, one line per policy."""
+    from prcli.io import no_clobber
     from prcli.report.stress_tables import load_results, plot_stress
 
-    console.print(f"wrote {plot_stress(load_results(results), out)}")
+    with no_clobber(force):
+        path = plot_stress(load_results(results), out)
+    console.print(f"wrote {path}")

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 
-from prcli.cli.common import console
+from prcli.cli.common import ForceOpt, console
 from prcli.errors import PrcliError
 
 if TYPE_CHECKING:
@@ -127,16 +127,42 @@ def export_cmd(
     console.print(f"exported {len(written)} file(s) from {runs_dir} to {out}", highlight=False)
 
 
+def _recorded_args(argv: list[str]) -> list[str]:
+    """The arguments that say what a table holds: ``--out DIR`` and ``--force`` only say where it went."""
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+        elif a == "--out":
+            skip = True
+        elif not a.startswith("--out=") and a != "--force":
+            out.append(a)
+    return out
+
+
 def table_cmd(
     results_dir: Annotated[
-        Path | None, typer.Argument(help="Run directories (searched recursively); default: every sweep under results/runs.")
+        Path | None,
+        typer.Argument(
+            help="Run directories (searched recursively); default: the sweeps under results/runs and the runs of `prcli train`."
+        ),
     ] = None,
     formats: Annotated[list[str] | None, typer.Option("--format", help="md | tex | csv (repeat; default all three).")] = None,
-    out: Annotated[Path, typer.Option(help="Directory for <game>.<format>.")] = Path("results/tables"),
+    out: Annotated[
+        Path | None,
+        typer.Option(help="Directory for <game>.<format> (default: RESULTS_DIR/tables, or results/runs/tables without one)."),
+    ] = None,
+    force: ForceOpt = False,
     reference: Annotated[str, typer.Option(help="paper: add the paper's Table 4/5 values for the same rows.")] = "none",
     decimals: Annotated[int, typer.Option(help="Decimals of mean ± std.")] = 1,
 ) -> None:
-    """Table 4/5-style end-of-training metrics per row: mean ± std over seeds from each run's eval.json."""
+    """Table 4/5-style end-of-training metrics per row: mean ± std over seeds from each run's eval.json.
+
+    Tables go next to their input unless --out is given; an existing table with different content is
+    never replaced without --force (so `results/tables`, the committed Tables 4 and 5, stays as it is
+    unless you ask: `prcli table results/sweeps/table4_close_pot_far_pot --reference paper --out results/tables`).
+    """
+    from prcli.io import no_clobber
     from prcli.report.run_index import default_results_dirs, find_runs, group_rows
     from prcli.report.tables import build_table, to_markdown, write_tables
 
@@ -146,13 +172,16 @@ def table_cmd(
     records = [r for d in dirs for r in find_runs(d)]
     if not records:
         raise PrcliError(f"no finished runs (eval.json) under {', '.join(map(str, dirs))}")
-    command = shlex.join(["prcli", "table", *sys.argv[2:]]) if sys.argv[1:2] == ["table"] else "prcli table"
+    command = shlex.join(["prcli", "table", *_recorded_args(sys.argv[2:])]) if sys.argv[1:2] == ["table"] else "prcli table"
     tables = [build_table(game, groups, reference=reference, command=command) for game, groups in group_rows(records).items()]
-    paths = write_tables(tables, out, formats or ["md", "tex", "csv"], decimals)
+    if out is None:
+        out = results_dir / "tables" if results_dir is not None else Path("results/runs/tables")
+    with no_clobber(force, hint="write elsewhere with --out"):
+        paths = write_tables(tables, out, formats or ["md", "tex", "csv"], decimals)
     for t in tables:
-        console.print(to_markdown(t, decimals), highlight=False, markup=False, soft_wrap=True)
+        sys.stdout.write(to_markdown(t, decimals) + "\n")  # data: never wrapped to the terminal's width
     for p in paths:
-        console.print(f"wrote {p}", highlight=False)
+        console.print(f"wrote {p}", highlight=False, soft_wrap=True)
 
 
 def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> tuple[str, Any]:
@@ -173,15 +202,18 @@ def plot_curves_cmd(
     rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
     out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png).")] = None,
     game_name: Annotated[str | None, typer.Option("--game", help="The game to draw when the directory holds several.")] = None,
+    force: ForceOpt = False,
 ) -> None:
     """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c)."""
+    from prcli.io import no_clobber
     from prcli.report.run_index import find_runs, group_rows
     from prcli.report.training_plots import plot_curves, select_rows
 
     game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, game_name)
     chosen = select_rows(groups, rows)
     suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
-    path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
+    with no_clobber(force):
+        path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
     console.print(f"wrote {path}", highlight=False)
 
 
@@ -190,12 +222,15 @@ def plot_adversary_cmd(
     probe: Annotated[str, typer.Option(help="The game's probe state (kitchens: Fig. 3b's).")] = "shared_pot_sabotage",
     rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
     out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_adversary_<probe>.png).")] = None,
+    force: ForceOpt = False,
 ) -> None:
     """Adversary convergence (Fig 4c): P(worst action) at a probe state vs steps, mean ± std over seeds."""
+    from prcli.io import no_clobber
     from prcli.report.run_index import find_runs, group_rows
     from prcli.report.training_plots import plot_probe, select_rows
 
     game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, None)
     default = Path("results/figures") / f"{game}_adversary_{probe}.png"
-    path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
+    with no_clobber(force):
+        path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
     console.print(f"wrote {path}", highlight=False)

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from prcli.cli.common import boundary, config_overrides, console
+from prcli.cli.common import ForceOpt, boundary, config_overrides, console
 from prcli.errors import PrcliError
 
 
@@ -88,13 +88,23 @@ def validate_cmd(
         "results/small_games.md"
     ),
     runs_dir: Annotated[Path, typer.Option(help="Where the grid's run directories go.")] = Path("results/runs/small_games"),
+    force: ForceOpt = False,
 ) -> None:
-    """Train PRIM/SBPR on the small games and check the learned actions against `prcli solve`."""
-    from prcli.experiments.validation import load_spec, validate, write_report
+    """Train PRIM/SBPR on the small games and check the learned actions against `prcli solve`.
 
+    A report that differs from an existing one (e.g. the committed results/small_games.md) is not
+    written without --force; the runs stay in --runs-dir either way.
+    """
+    from prcli.experiments.validation import load_spec, validate, write_report
+    from prcli.io import no_clobber
+
+    if out.exists() and not force:  # say so before the (long) training, not only after it
+        console.print(f"{out} exists: it is replaced only if the new report is identical, or with --force", highlight=False)
     rows = validate(load_spec(spec), runs_dir, log=console.print)
     command = f"prcli validate {spec}" + (f" --out {out}" if out != Path("results/small_games.md") else "")
-    for path in write_report(rows, out, command):
+    with no_clobber(force, hint=f"the new report differs from {out}; write it elsewhere with --out"):
+        paths = write_report(rows, out, command)
+    for path in paths:
         console.print(f"wrote {path}")
     bad = [r for r in rows if not r["match"]]
     console.print(f"{len(rows) - len(bad)}/{len(rows)} runs match the exact solution")
