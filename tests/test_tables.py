@@ -155,15 +155,20 @@ def test_bad_table_input_is_one_line_exit_2(tmp_path: Path, case: str, message: 
     assert not (tmp_path / "out").exists()
 
 
-def test_default_results_dir_needs_a_sweep(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_default_results_dirs_are_sweeps_and_train_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     result = runner.invoke(app, ["table"])
-    assert result.exit_code == 2 and "no sweep results under results/runs/" in result.stderr
+    assert result.exit_code == 2 and "no sweeps or runs under results/runs/" in result.stderr
     make_run(tmp_path / "results" / "runs" / "s", "prim", 0, task=1.0, power=(2.0, 2.0))
     (tmp_path / "results" / "runs" / "s" / "sweep.json").write_text(json.dumps({"rows": [{"name": "prim"}]}))
+    # a run of `prcli train` (results/runs/<env>__<method>__lam<λ>__seed<s>, config.yaml, no sweep files)
+    make_run(
+        tmp_path / "results" / "runs", "attack_defense__sbpr", 0, task=3.0, power=(1.0, 1.0), game="attack_defense", meta=False
+    )
     result = runner.invoke(app, ["table", "--format", "md"])
     assert result.exit_code == 0, result.output
     assert (tmp_path / "results" / "runs" / "tables" / "close_pot_far_pot.md").is_file()
+    assert "attack_defense__sbpr" in (tmp_path / "results" / "runs" / "tables" / "attack_defense.md").read_text()
     assert not (tmp_path / "results" / "tables").exists()
 
 

@@ -128,10 +128,14 @@ def group_rows(records: list[RunRecord]) -> dict[str, list[RowRuns]]:
 
 
 def default_results_dirs(root: Path = Path("results/runs")) -> list[Path]:
-    """The sweeps' runs directories under ``root`` (those holding a ``sweep.json``)."""
-    dirs = sorted(p.parent for p in root.glob("*/sweep.json")) if root.is_dir() else []
+    """The sweeps' runs directories under ``root`` (with a ``sweep.json``) and the runs of ``prcli train`` there."""
+    sweeps = sorted(p.parent for p in root.glob("*/sweep.json")) if root.is_dir() else []
+    runs = sorted(p.parent for p in root.glob("*/config.yaml")) if root.is_dir() else []
+    dirs = sweeps + [r for r in runs if r not in sweeps]
     if not dirs:
-        raise PrcliError(f"no sweep results under {root}/; run `prcli sweep CONFIG` first or pass RESULTS_DIR")
+        raise PrcliError(
+            f"no sweeps or runs under {root}/; run `prcli train ...` or `prcli sweep CONFIG` first, or pass RESULTS_DIR"
+        )
     return dirs
 
 
