@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from typer.testing import CliRunner
@@ -82,6 +83,7 @@ def test_plot_payoffs_writes_pngs(tmp_path: Path) -> None:
 
 
 ASSETS = Path(__file__).parent / "assets"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_train_then_eval_matches_solve(tmp_path: Path) -> None:
@@ -195,3 +197,67 @@ def test_eval_keeps_the_games_own_stochastic_coplayers() -> None:
     ref = next(a for a in sol["results"][0]["actions"] if a["name"] == "0-0-0-0-0-5")
     assert ev["task_reward_per_agent"]["P0"] == pytest.approx(ref["task"])
     assert ev["power"]["P0"] == pytest.approx(ref["power"])
+
+
+def _dry_train(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, args: list[str]) -> tuple[Any, Any]:
+    """Run `prcli train ARGS` with training replaced by a recorder: (CLI result, (config, run dir))."""
+    import prcli.train.trainer as trainer
+
+    seen: list[Any] = []
+
+    def record(cfg: Any, run_dir: Path, progress: bool = True) -> dict[str, Any]:
+        seen.append((cfg, run_dir))
+        return {"recorded": True}
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(trainer, "start_run", record)
+    result = runner.invoke(app, ["train", *args, "--no-progress"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    return result, seen[0]
+
+
+def test_train_default_job_is_the_flagship_kitchen(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The design card's `prcli train --method prim --lambda 0.25`: Close-Pot-Far-Pot with its shipped config, said first."""
+    from prcli.train.config import load_config
+
+    result, (cfg, run_dir) = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--lambda", "0.25"])
+    first = result.stdout.splitlines()[0]
+    assert "flagship kitchen" in first and "close_pot_far_pot prim λ=0.25" in first
+    assert "configs/close_pot_far_pot.yaml" in first and "241,920 env steps per agent (18 iterations)" in first
+    assert "min on one core" in first
+    assert cfg == load_config(ROOT / "configs" / "close_pot_far_pot.yaml", {"method": "prim", "lambda": 0.25})
+    assert run_dir == Path("results/runs/close_pot_far_pot__prim__lam0.25__seed0")
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        (["--env", "larger_attack_defense"], "larger_attack_defense__prim__lam0.25__seed0"),  # its shipped config
+        (["--config", str(ASSETS / "tiny.yaml")], "attack_defense__prim__tiny__lam0.25__seed0"),
+        (["--env", "attack_defense"], "attack_defense__prim__defaults__lam0.25__seed0"),  # no configs/attack_defense.yaml
+    ],
+)
+def test_train_run_name_says_what_ran(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, args: list[str], name: str) -> None:
+    result, (_, run_dir) = _dry_train(monkeypatch, tmp_path, args)
+    assert run_dir == Path("results/runs") / name
+    assert ("built-in defaults" in result.stdout) == ("defaults" in name)
+
+
+def test_train_says_when_steps_round_up(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    result, (cfg, _) = _dry_train(monkeypatch, tmp_path, ["--env", "close_pot_far_pot", "--steps", "30000"])
+    assert "30,000 steps round up to 40,320 per agent: 3 whole iterations of 13,440" in result.stdout
+    quiet, _ = _dry_train(monkeypatch, tmp_path, ["--env", "close_pot_far_pot", "--steps", "26880"])
+    assert "round up" not in quiet.stdout
+
+
+def test_train_help_shows_defaults() -> None:
+    result = runner.invoke(app, ["train", "--help"], env={"COLUMNS": "200"})
+    text = " ".join(result.stdout.split())
+    for fragment in [
+        "Default: the config's env",
+        "close_pot_far_pot",
+        "Default: the config's (0.25",
+        "Default: the config's (0)",
+        "rounded up to whole iterations",
+    ]:
+        assert fragment in text, fragment

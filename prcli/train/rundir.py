@@ -18,6 +18,23 @@ def run_name(cfg: TrainConfig) -> str:
     return f"{Path(cfg.env).stem}__{cfg.method}__lam{cfg.lam:g}__seed{cfg.seed}"
 
 
+def train_run_name(cfg: TrainConfig, config: Path | None) -> str:
+    """The run directory name of ``prcli train``: :func:`run_name`, tagged with what configured it.
+
+    No tag for the game's shipped config (``configs/<game>.yaml``), ``__<config stem>`` for another
+    config file, ``__defaults`` for the built-in defaults, so that two different jobs never share a name.
+    Sweeps and ``prcli validate`` name their runs themselves (unchanged).
+    """
+    env = Path(cfg.env).stem
+    if config is None:
+        tag = "__defaults"
+    elif Path(config).stem == env and Path(config).parent.name == "configs":
+        tag = ""
+    else:
+        tag = f"__{Path(config).stem}"
+    return f"{env}__{cfg.method}{tag}__lam{cfg.lam:g}__seed{cfg.seed}"
+
+
 def load_run_config(run_dir: Path) -> TrainConfig:
     """The resolved config of a run directory (``PrcliError`` if missing or corrupt)."""
     if not run_dir.is_dir():
