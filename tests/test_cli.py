@@ -261,3 +261,28 @@ def test_train_help_shows_defaults() -> None:
         "rounded up to whole iterations",
     ]:
         assert fragment in text, fragment
+
+
+def test_output_is_independent_of_terminal_width(tmp_path: Path) -> None:
+    """At 80 columns: game names in full, JSON on one line, Markdown rows unbroken."""
+    from prcli.games import list_games
+
+    result = runner.invoke(app, ["games"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    for name in list_games():
+        assert f" {name} " in result.stdout, name
+    assert "…" not in result.stdout
+    result = runner.invoke(app, ["solve", "coin_division", "--ego", "P0", "-l", "0.5", "--json"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0 and len(result.stdout.strip().splitlines()) == 1
+    json.loads(result.stdout)
+    sys_path = tmp_path / "runs" / f"{'a_very_long_row_name_' * 4}__lam0.25__seed0"
+    sys_path.mkdir(parents=True)
+    final = {"task_reward": 1.0, "power": {"player_0": 2.0, "player_1": 2.0}, "lambda": 0.25}
+    final |= {"pr_objective": {"player_0": 0.5, "player_1": 0.5}, "task_reward_per_agent": {"player_0": 1.0, "player_1": 1.0}}
+    (sys_path / "eval.json").write_text(json.dumps(final))
+    (sys_path / "config.yaml").write_text("env: close_pot_far_pot\n")
+    result = runner.invoke(app, ["table", str(tmp_path / "runs"), "--format", "md"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    table = (tmp_path / "runs" / "tables" / "close_pot_far_pot.md").read_text()
+    assert max(len(line) for line in table.splitlines()) > 80
+    assert table.strip() in result.stdout

@@ -9,11 +9,13 @@ from typing import Annotated, Any, TypeVar
 import typer
 from rich.console import Console
 from rich.markup import escape
+from rich.table import Table
 
 from prcli.errors import PrcliError
 
-console = Console()
-err_console = Console(stderr=True)
+# soft_wrap: a long line of data (a path, a dict) is never broken at the terminal's width
+console = Console(soft_wrap=True)
+err_console = Console(stderr=True, soft_wrap=True)
 F = TypeVar("F", bound=Callable[..., Any])
 
 GameArg = Annotated[str, typer.Argument(help="A game name in envs/ (see `prcli games`) or a path to a game file.")]
@@ -35,6 +37,25 @@ def boundary(fn: F) -> F:
             raise typer.Exit(code=2) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+def print_table(table: Table) -> None:
+    """Print a rich table at its natural width, however narrow the terminal: names are data, never cut to "…"."""
+    from rich.measure import Measurement
+
+    for col in table.columns:
+        col.no_wrap = True
+    wide = console.options.update(width=10_000, max_width=10_000)
+    need = Measurement.get(console, wide, table).maximum
+    if need <= console.width:
+        console.print(table)
+        return
+    saved = console._width  # noqa: SLF001 - rich keeps the fixed width (None = auto) here
+    console.width = need
+    try:
+        console.print(table)
+    finally:
+        console._width = saved  # noqa: SLF001
 
 
 def check_gamma(gamma: float) -> float:

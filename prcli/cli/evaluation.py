@@ -11,7 +11,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from prcli.cli.common import boundary, console
+from prcli.cli.common import boundary, console, print_table
 from prcli.errors import PrcliError
 
 
@@ -65,7 +65,7 @@ def eval_cmd(
             f"{res['pr_objective'][a]:.4g}",
             res["greedy_actions"][a],
         )
-    console.print(table)
+    print_table(table)
 
 
 @boundary

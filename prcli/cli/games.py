@@ -10,7 +10,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from prcli.cli.common import AggOpt, EgoOpt, ForceOpt, GameArg, GammaOpt, boundary, check_gamma, console
+from prcli.cli.common import AggOpt, EgoOpt, ForceOpt, GameArg, GammaOpt, boundary, check_gamma, console, print_table
 from prcli.errors import PrcliError
 
 
@@ -29,7 +29,7 @@ def games_cmd() -> None:
             " × ".join(str(g.num_actions(i)) for i in range(g.num_agents)),
             str(g.horizon),
         )
-    console.print(table)
+    print_table(table)
 
 
 @boundary
@@ -75,7 +75,7 @@ def solve_cmd(
             table.add_row(a["name"] + mark, f"{a['task']:.4g}", f"{a['power']:.4g}", f"{a['objective']:.4g}")
         if len(res["actions"]) > 15:
             table.caption = f"top 15 of {len(res['actions'])} actions"
-        console.print(table)
+        print_table(table)
     switches = ", ".join(f"λ={s['lambda']:.4g}: {s['from']}→{s['to']}" for s in out["switches"]) or "none"
     console.print(f"best action switches in [0, {out['lambda_max']:g}]: {switches}")
     console.print(f"non-dominated (task, power) actions: {', '.join(out['pareto'])}")

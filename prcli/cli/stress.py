@@ -9,7 +9,7 @@ from typing import Annotated, Any
 
 import typer
 
-from prcli.cli.common import ForceOpt, boundary, console
+from prcli.cli.common import ForceOpt, boundary, console, print_table
 from prcli.errors import PrcliError
 from prcli.evaluate.stress import RunPolicies
 from prcli.games.base import Game
@@ -155,7 +155,7 @@ def _print_table(res: dict[str, Any]) -> None:
         f"engine {res['engine']}: {cost['nodes']} branch nodes, {cost['transitions']} transitions, "
         f"{cost['forwards']} batched forwards"
     )
-    console.print(table)
+    print_table(table)
 
 
 @boundary

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 
-from prcli.cli.common import ForceOpt, console
+from prcli.cli.common import ForceOpt, console, print_table
 from prcli.errors import PrcliError
 
 if TYPE_CHECKING:
@@ -77,7 +77,7 @@ def _summary(report: SweepReport, sweep: Sweep, console: Console) -> None:
         mean = f"{sum(times) / len(times):.1f}" if times else "—"
         counts = [str(sum(o.status == s for o in outs)) for s in ("trained", "resumed", "skipped", "failed")]
         table.add_row(row.display, str(len(outs)), *counts, mean)
-    console.print(table)
+    print_table(table)
     for o in report.failed:
         console.print(f"[red]failed[/] {o.run.run_dir}: {o.detail}", highlight=False, soft_wrap=True)
 
