@@ -134,8 +134,9 @@ def plot_payoffs_cmd(
     from prcli.io import no_clobber
     from prcli.report.payoff_plots import plot_payoffs
 
-    sol = solve(load_game(game), [0.0], ego=ego, lambda_max=lambda_max, aggregate=check_aggregate(aggregate))
+    g = load_game(game)
+    sol = solve(g, [0.0], ego=ego, lambda_max=lambda_max, aggregate=check_aggregate(aggregate))
     with no_clobber(force):
-        paths = plot_payoffs(sol, out)
+        paths = plot_payoffs(sol, out, g)
     for path in paths:
         console.print(f"wrote {path}")
