@@ -167,7 +167,11 @@ def test_killed_worker_leaves_a_resumable_run_reported_as_failed(tmp_path: Path)
 
 
 def test_ray_backend_on_a_local_instance(tmp_path: Path) -> None:
-    pytest.importorskip("ray")
+    """The sweep starts a local Ray instance itself (ray.init(num_cpus=...)); CI installs the extra and requires it."""
+    if os.environ.get("PRCLI_REQUIRE_RAY"):
+        import ray  # noqa: F401 - CI (.ci/run) installs the ray extra: a missing Ray is a failure, not a skip
+    else:
+        pytest.importorskip("ray")
     cfg = write_sweep(tmp_path, rows={"prim": {"method": "prim"}}, seeds=[3])
     result = runner.invoke(app, ["sweep", str(cfg), "--backend", "ray", "--workers", "1"])
     assert result.exit_code == 0, result.output
