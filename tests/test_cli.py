@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from typer.testing import CliRunner
@@ -71,9 +72,18 @@ def test_plot_payoffs_writes_pngs(tmp_path: Path) -> None:
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     assert not list(tmp_path.glob(".*"))  # no temporary files left behind
+    # the default out is results/figures, where the committed figures are: a different file is never replaced silently
+    (tmp_path / "larger_attack_defense_pareto.png").write_bytes(b"committed figure")
+    again = runner.invoke(app, ["plot", "payoffs", "larger_attack_defense", "--out", str(tmp_path)])
+    assert again.exit_code == 2 and "exists with different content" in again.stderr
+    assert (tmp_path / "larger_attack_defense_pareto.png").read_bytes() == b"committed figure"
+    assert not list(tmp_path.glob(".*"))
+    forced = runner.invoke(app, ["plot", "payoffs", "larger_attack_defense", "--out", str(tmp_path), "--force"])
+    assert forced.exit_code == 0 and (tmp_path / "larger_attack_defense_pareto.png").read_bytes()[:4] == b"\x89PNG"
 
 
 ASSETS = Path(__file__).parent / "assets"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_train_then_eval_matches_solve(tmp_path: Path) -> None:
@@ -104,10 +114,16 @@ def test_train_then_eval_matches_solve(tmp_path: Path) -> None:
     # a second train into the same directory refuses and overwrites nothing
     before = (run / "eval.json").read_bytes()
     again = runner.invoke(app, args)
-    assert again.exit_code == 2 and "already holds a run" in again.stderr
+    assert again.exit_code == 2 and "already holds a finished run" in again.stderr
+    assert "prcli eval" in again.stderr and "--resume" not in again.stderr  # the advice is not a dead end
     assert (run / "eval.json").read_bytes() == before
     finished = runner.invoke(app, ["train", "--resume", str(run), "--no-progress"])
-    assert finished.exit_code == 2 and "is finished" in finished.stderr
+    assert finished.exit_code == 2 and "is finished" in finished.stderr and "prcli eval" in finished.stderr
+    # an unfinished run in the directory: the advice is --resume
+    (run / "eval.json").unlink()
+    unfinished = runner.invoke(app, args)
+    assert unfinished.exit_code == 2 and "already holds an unfinished run" in unfinished.stderr
+    assert f"prcli train --resume {run}" in unfinished.stderr
 
 
 def test_eval_fixed_policies_equals_solve() -> None:
@@ -181,3 +197,92 @@ def test_eval_keeps_the_games_own_stochastic_coplayers() -> None:
     ref = next(a for a in sol["results"][0]["actions"] if a["name"] == "0-0-0-0-0-5")
     assert ev["task_reward_per_agent"]["P0"] == pytest.approx(ref["task"])
     assert ev["power"]["P0"] == pytest.approx(ref["power"])
+
+
+def _dry_train(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, args: list[str]) -> tuple[Any, Any]:
+    """Run `prcli train ARGS` with training replaced by a recorder: (CLI result, (config, run dir))."""
+    import prcli.train.trainer as trainer
+
+    seen: list[Any] = []
+
+    def record(cfg: Any, run_dir: Path, progress: bool = True) -> dict[str, Any]:
+        seen.append((cfg, run_dir))
+        return {"recorded": True}
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(trainer, "start_run", record)
+    result = runner.invoke(app, ["train", *args, "--no-progress"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    return result, seen[0]
+
+
+def test_train_default_job_is_the_flagship_kitchen(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The design card's `prcli train --method prim --lambda 0.25`: Close-Pot-Far-Pot with its shipped config, said first."""
+    from prcli.train.config import load_config
+
+    result, (cfg, run_dir) = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--lambda", "0.25"])
+    first = result.stdout.splitlines()[0]
+    assert "flagship kitchen" in first and "close_pot_far_pot prim λ=0.25" in first
+    assert "configs/close_pot_far_pot.yaml" in first and "241,920 env steps per agent (18 iterations)" in first
+    assert "min on one core" in first
+    assert cfg == load_config(ROOT / "configs" / "close_pot_far_pot.yaml", {"method": "prim", "lambda": 0.25})
+    assert run_dir == Path("results/runs/close_pot_far_pot__prim__lam0.25__seed0")
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        (["--env", "larger_attack_defense"], "larger_attack_defense__prim__lam0.25__seed0"),  # its shipped config
+        (["--config", str(ASSETS / "tiny.yaml")], "attack_defense__prim__tiny__lam0.25__seed0"),
+        (["--env", "attack_defense"], "attack_defense__prim__defaults__lam0.25__seed0"),  # no configs/attack_defense.yaml
+    ],
+)
+def test_train_run_name_says_what_ran(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, args: list[str], name: str) -> None:
+    result, (_, run_dir) = _dry_train(monkeypatch, tmp_path, args)
+    assert run_dir == Path("results/runs") / name
+    assert ("built-in defaults" in result.stdout) == ("defaults" in name)
+
+
+def test_train_says_when_steps_round_up(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    result, (cfg, _) = _dry_train(monkeypatch, tmp_path, ["--env", "close_pot_far_pot", "--steps", "30000"])
+    assert "30,000 steps round up to 40,320 per agent: 3 whole iterations of 13,440" in result.stdout
+    quiet, _ = _dry_train(monkeypatch, tmp_path, ["--env", "close_pot_far_pot", "--steps", "26880"])
+    assert "round up" not in quiet.stdout
+
+
+def test_train_help_shows_defaults() -> None:
+    result = runner.invoke(app, ["train", "--help"], env={"COLUMNS": "200"})
+    text = " ".join(result.stdout.split())
+    for fragment in [
+        "Default: the config's env",
+        "close_pot_far_pot",
+        "Default: the config's (0.25",
+        "Default: the config's (0)",
+        "rounded up to whole iterations",
+    ]:
+        assert fragment in text, fragment
+
+
+def test_output_is_independent_of_terminal_width(tmp_path: Path) -> None:
+    """At 80 columns: game names in full, JSON on one line, Markdown rows unbroken."""
+    from prcli.games import list_games
+
+    result = runner.invoke(app, ["games"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    for name in list_games():
+        assert f" {name} " in result.stdout, name
+    assert "…" not in result.stdout
+    result = runner.invoke(app, ["solve", "coin_division", "--ego", "P0", "-l", "0.5", "--json"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0 and len(result.stdout.strip().splitlines()) == 1
+    json.loads(result.stdout)
+    sys_path = tmp_path / "runs" / f"{'a_very_long_row_name_' * 4}__lam0.25__seed0"
+    sys_path.mkdir(parents=True)
+    final = {"task_reward": 1.0, "power": {"player_0": 2.0, "player_1": 2.0}, "lambda": 0.25}
+    final |= {"pr_objective": {"player_0": 0.5, "player_1": 0.5}, "task_reward_per_agent": {"player_0": 1.0, "player_1": 1.0}}
+    (sys_path / "eval.json").write_text(json.dumps(final))
+    (sys_path / "config.yaml").write_text("env: close_pot_far_pot\n")
+    result = runner.invoke(app, ["table", str(tmp_path / "runs"), "--format", "md"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    table = (tmp_path / "runs" / "tables" / "close_pot_far_pot.md").read_text()
+    assert max(len(line) for line in table.splitlines()) > 80
+    assert table.strip() in result.stdout

@@ -1,7 +1,8 @@
 """The package's layering, checked on the source: lower layers never import higher ones, and no import cycles.
 
 Layers, bottom to top: the base modules (errors, io, configs), ``games``, ``exact``, ``evaluate``,
-``train``, ``experiments``, ``report``, ``cli``. Every import counts, including those inside functions
+``train``, ``report``, ``experiments``, ``cli``. (Reports read run directories; experiments compose runs
+and their reports, e.g. the demo writes figures; nothing in ``report`` needs ``experiments``.) Every import counts, including those inside functions
 (a lazy import is still a dependency); only ``if TYPE_CHECKING:`` blocks are exempt (annotations).
 """
 
@@ -13,7 +14,7 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "prcli"
-LAYERS = ["base", "games", "exact", "evaluate", "train", "experiments", "report", "cli"]
+LAYERS = ["base", "games", "exact", "evaluate", "train", "report", "experiments", "cli"]
 BASE = {"prcli", "prcli.errors", "prcli.io", "prcli.configs"}
 
 

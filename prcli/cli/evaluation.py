@@ -11,7 +11,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from prcli.cli.common import boundary, console
+from prcli.cli.common import boundary, console, print_table
 from prcli.errors import PrcliError
 from prcli.train.rundir import RunDir
 
@@ -90,7 +90,7 @@ def eval_cmd(
             f"{res['pr_objective'][a]:.4g}",
             res["greedy_actions"][a],
         )
-    console.print(table)
+    print_table(table)
     if "stochastic" in res:
         est = res["stochastic"]
         extra = Table(
@@ -103,7 +103,7 @@ def eval_cmd(
         for a in game.agents:
             cells = [est[k][a] for k in ("task_reward", "power_plugin", "power_crossfit")]
             extra.add_row(a, *(f"{c['mean']:.4g} ± {c['ci95']:.2g}" for c in cells))
-        console.print(extra)
+        print_table(extra)
 
 
 @boundary
