@@ -142,7 +142,9 @@ def default_results_dirs(root: Path = Path("results/runs")) -> list[Path]:
 
 
 # What ``prcli export`` copies of a finished run: everything ``prcli table``/``plot`` read, no models.
-EXPORT_FILES = ("config.yaml", "eval.json", "metrics.jsonl", "sweep_row.json", "strategy.json")
+_LAYOUT = RunDir(Path("."))
+#: what ``prcli export`` copies of a finished run (no models, no logs)
+EXPORT_FILES = tuple(p.name for p in (_LAYOUT.config, _LAYOUT.eval, _LAYOUT.metrics, _LAYOUT.sweep_row, _LAYOUT.strategy))
 
 
 def _copier(data: bytes) -> Callable[[Path], None]:

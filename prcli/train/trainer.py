@@ -35,6 +35,7 @@ from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics
 from prcli.train.methods import EgoContext, get_method
 from prcli.train.networks import policy_kwargs
+from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name, load_run_config
 from prcli.train.shaping import PenaltyRamp, ShapingReward
 from prcli.train.state_buffer import StateBuffer
 from prcli.train.task_value import TaskValueNet, TaskValueTraining
@@ -75,6 +76,7 @@ class AlternatingTrainer:
 
     def __init__(self, config: TrainConfig, run_dir: Path, *, progress: bool = True) -> None:
         self.cfg, self.run_dir, self.progress = config, Path(run_dir), progress
+        self.layout = RunDir(self.run_dir)
         self.game: Game = config.load_game()
         seed_everything(config.seed)
         torch.set_num_threads(config.threads)
@@ -202,7 +204,7 @@ class AlternatingTrainer:
         if self._logs_open:
             return
         for name, model in self._models().items():
-            folder = self.run_dir / "logs" / name
+            folder = self.layout.logs(name)
             folder.mkdir(parents=True, exist_ok=True)
             csv_path = folder / "progress.csv"
             _truncate_progress(csv_path, int(model.num_timesteps))
@@ -210,14 +212,14 @@ class AlternatingTrainer:
         self._logs_open = True
 
     def _models(self) -> dict[str, PPO]:
-        out = {f"agent_{self.game.agents[i]}": m for i, m in self.agents.items()}
-        out |= {f"adversary_{self.game.agents[j]}_vs_{self.game.agents[i]}": m for (i, j), m in self.adversaries.items()}
+        out = {agent_model_name(self.game.agents[i]): m for i, m in self.agents.items()}
+        out |= {adversary_model_name(self.game.agents[j], self.game.agents[i]): m for (i, j), m in self.adversaries.items()}
         return out
 
     # ---- checkpoints ----------------------------------------------------------------------
     def save_checkpoint(self) -> None:
         """Write every model and the trainer state into ``models/`` atomically (swap a fresh dir in)."""
-        tmp, final, old = self.run_dir / "models.tmp", self.run_dir / "models", self.run_dir / "models.old"
+        tmp, final, old = self.layout.models_tmp, self.layout.models, self.layout.models_old
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
         for name, model in self._models().items():
@@ -229,8 +231,8 @@ class AlternatingTrainer:
             "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
         }
         for i, net in self.task_values.items():
-            torch.save(net.net.state_dict(), tmp / f"task_value_{self.game.agents[i]}.pt")
-        (tmp / "state.json").write_text(json.dumps(state, indent=2))
+            torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
+        self.layout.state(tmp).write_text(json.dumps(state, indent=2))
         if final.exists():
             final.rename(old)
         tmp.rename(final)
@@ -241,23 +243,23 @@ class AlternatingTrainer:
 
         Everything is read into memory before anything in the run directory is written.
         """
-        d = self.run_dir / "models"
-        if not d.is_dir() and (self.run_dir / "models.old").is_dir():
-            d = self.run_dir / "models.old"  # killed between the two renames of save_checkpoint
+        d = self.layout.models
+        if not d.is_dir() and self.layout.models_old.is_dir():
+            d = self.layout.models_old  # killed between the two renames of save_checkpoint
         if not d.is_dir():
             raise PrcliError(
                 f"{self.run_dir}: no checkpoint to resume from (models/ is missing); "
                 "start a new run with another --out, or move this directory away"
             )
         try:
-            state = json.loads((d / "state.json").read_text())
+            state = json.loads(self.layout.state(d).read_text())
             for name, model in self._models().items():
                 loaded = PPO.load(d / f"{name}.zip", device="cpu")
                 model.policy.load_state_dict(loaded.policy.state_dict())
                 model.policy.optimizer.load_state_dict(loaded.policy.optimizer.state_dict())
                 model.num_timesteps = int(state["num_timesteps"][name])
             for i, net in self.task_values.items():
-                net.net.load_state_dict(torch.load(d / f"task_value_{self.game.agents[i]}.pt"))
+                net.net.load_state_dict(torch.load(self.layout.task_value(self.game.agents[i], d)))
             self.iteration = int(state["iteration"])
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle/parse failure means a corrupt checkpoint
@@ -265,7 +267,7 @@ class AlternatingTrainer:
 
     # ---- training -------------------------------------------------------------------------
     def _log_metrics(self, row: dict[str, Any]) -> None:
-        with open(self.run_dir / "metrics.jsonl", "a") as f:
+        with open(self.layout.metrics, "a") as f:
             f.write(json.dumps(row) + "\n")
 
     def evaluate(self) -> dict[str, Any]:
@@ -364,7 +366,7 @@ class AlternatingTrainer:
             "elapsed_s": round(self.elapsed_s, 2),
             "stopped": stopped or "completed",
         }
-        atomic_write_json(self.run_dir / "eval.json", final)
+        atomic_write_json(self.layout.eval, final)
         return final
 
 
@@ -380,8 +382,8 @@ class _LazyCritic:
 
 def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
     """Train a new run into ``run_dir`` (which must not already hold a run)."""
-    if (run_dir / "config.yaml").exists():
-        if (run_dir / "eval.json").exists():
+    if RunDir(run_dir).is_run:
+        if RunDir(run_dir).is_finished:
             raise PrcliError(
                 f"{run_dir} already holds a finished run; evaluate it with `prcli eval {run_dir}` "
                 "(or `prcli render` / `prcli stress`), or train a new one with another --out"
@@ -397,7 +399,7 @@ def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> d
         if not existed:  # nothing half-written: a run that could not even be built leaves no directory
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
-    atomic_write_text(run_dir / "config.yaml", config.to_yaml())
+    atomic_write_text(RunDir(run_dir).config, config.to_yaml())
     return trainer.train()
 
 
@@ -413,18 +415,16 @@ def resume_run(
     A run without a checkpoint (``models/`` missing) is refused, unless ``restart_unstarted`` and it
     never logged an iteration either (a sweep worker killed in its first iteration): that run starts over.
     """
-    from prcli.train.rundir import load_run_config
-
     cfg = load_run_config(run_dir)
     if threads is not None:
         cfg = cfg.model_copy(update={"threads": threads})
-    if (run_dir / "eval.json").exists():
+    if RunDir(run_dir).is_finished:
         raise PrcliError(
             f"{run_dir} is finished (eval.json exists); nothing to resume — evaluate it with `prcli eval {run_dir}`, "
             "or start a new run with another --out"
         )
-    checkpointed = (run_dir / "models").is_dir() or (run_dir / "models.old").is_dir()
-    metrics = run_dir / "metrics.jsonl"
+    checkpointed = RunDir(run_dir).models.is_dir() or RunDir(run_dir).models_old.is_dir()
+    metrics = RunDir(run_dir).metrics
     unstarted = not metrics.is_file() or not metrics.read_text().strip()
     if not checkpointed and restart_unstarted and unstarted:
         return AlternatingTrainer(cfg, run_dir, progress=progress).train()
@@ -435,18 +435,18 @@ def resume_run(
         )
     trainer = AlternatingTrainer(cfg, run_dir, progress=progress)
     trainer.load_checkpoint()  # validates state.json, every model and task-value net; writes nothing
-    _truncate_metrics(run_dir / "metrics.jsonl", trainer.iteration)
+    _truncate_metrics(RunDir(run_dir).metrics, trainer.iteration)
     return trainer.train()
 
 
 def run_or_reuse(config: TrainConfig, run_dir: Path, *, progress: bool = False) -> tuple[dict[str, Any], str]:
     """Reuse a finished run, resume an interrupted one, or start it; returns (final eval, what happened)."""
-    if (run_dir / "eval.json").exists():
-        saved = load_config(run_dir / "config.yaml")
+    if RunDir(run_dir).is_finished:
+        saved = load_config(RunDir(run_dir).config)
         if saved.model_dump(exclude={"threads"}) != config.model_dump(exclude={"threads"}):
             raise PrcliError(f"{run_dir} holds a finished run with a different config; move it away or choose another directory")
-        return json.loads((run_dir / "eval.json").read_text()), "reused"
-    if (run_dir / "config.yaml").exists():
+        return json.loads(RunDir(run_dir).eval.read_text()), "reused"
+    if RunDir(run_dir).is_run:
         return resume_run(run_dir, progress=progress, threads=config.threads, restart_unstarted=True), "resumed"
     return start_run(config, run_dir, progress=progress), "trained"
 
