@@ -480,7 +480,7 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     final = json.loads((run / "eval.json").read_text())
-    assert final["method"] == "rollout" and set(final["power"]) == {"player_0", "player_1"}
+    assert final["evaluator"] == "rollout" and set(final["power"]) == {"player_0", "player_1"}
     assert (run / "models" / "adversary_player_1_vs_player_0.zip").is_file()
     ev = json.loads(runner.invoke(app, ["eval", str(run), "--json"]).stdout)
     assert ev["power"] == final["power"] and ev["task_reward"] == final["task_reward"]

@@ -41,7 +41,7 @@ def test_rollout_ground_truth_equals_exact_dp(seed: int, n_agents: int, horizon:
     }
     exact = evaluate(game, actors, 0.3, aggregate=aggregate, method="exact")  # type: ignore[arg-type]
     rolled = evaluate(game, actors, 0.3, aggregate=aggregate, method="rollout")  # type: ignore[arg-type]
-    assert rolled.method == "rollout" and exact.method == "exact"
+    assert rolled.evaluator == "rollout" and exact.evaluator == "exact"
     for a in game.agents:
         assert rolled.power[a] == pytest.approx(exact.power[a], abs=1e-9)
         assert rolled.task_reward_per_agent[a] == pytest.approx(exact.task_reward_per_agent[a], abs=1e-9)

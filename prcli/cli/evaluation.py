@@ -80,7 +80,7 @@ def eval_cmd(
         "power on agent",
         "PR objective",
         "greedy first action",
-        title=f"{game.name}: ground truth ({res['method']}), λ = {res['lambda']:g}",
+        title=f"{game.name}: ground truth ({res['evaluator']}), λ = {res['lambda']:g}",
     )
     for a in game.agents:
         table.add_row(

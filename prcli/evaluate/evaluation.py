@@ -51,7 +51,10 @@ class EvalResult:
     lam: float
     episodes: int
     deterministic: bool
-    method: str = "exact"
+    #: how the ground truth was computed: ``exact`` (dynamic programme) or ``rollout`` (the branch-and-roll-out
+    #: walk); named ``evaluator`` so it cannot be mistaken for the training method (eval.json before issue 11
+    #: called it ``method``)
+    evaluator: str = "exact"
 
     def to_json(self) -> dict[str, Any]:
         """The object ``prcli eval --json`` prints (``lambda`` spelled out)."""
@@ -108,7 +111,7 @@ def evaluate(
         lam=lam,
         episodes=episodes,
         deterministic=deterministic,
-        method=method,
+        evaluator=method,
     )
 
 
