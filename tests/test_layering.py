@@ -2,8 +2,9 @@
 
 Layers, bottom to top: the base modules (errors, io, configs), ``games``, ``exact``, ``evaluate``,
 ``train``, ``report``, ``experiments``, ``cli``. (Reports read run directories; experiments compose runs
-and their reports, e.g. the demo writes figures; nothing in ``report`` needs ``experiments``.) Every import counts, including those inside functions
-(a lazy import is still a dependency); only ``if TYPE_CHECKING:`` blocks are exempt (annotations).
+and their reports, e.g. the demo writes figures; nothing in ``report`` needs ``experiments``.)
+Every import counts, including those inside functions (a lazy import is still a dependency); only
+``if TYPE_CHECKING:`` blocks are exempt (annotations).
 """
 
 from __future__ import annotations
