@@ -6,9 +6,12 @@
 env: explosion
 lambda: 0.0001                  # Fig. 5 and Table 5
 total_steps: 241_920            # env steps per chef: 18 iterations (the sweep budget, issue 5 §6)
-agent_phase_steps: 13_440       # per chef per iteration: 16 PPO updates of 8 envs × 105 steps (one episode of T = 105)
+agent_phase_steps: 13_440       # per chef per iteration: 8 PPO updates of 16 envs × 105 steps (one episode of T = 105)
 adversary_phase_steps: 4_096    # one-step episodes per adversary per iteration
-n_envs: 8
+n_envs: 16                      # chosen by wall-clock time to 7 soups (issue 12; configs/pilots/ppo_throughput.yaml,
+                                # results/pilots/ppo_throughput, 3 seeds, fast engine): median 99 s at 16 envs / batch 420
+                                # vs 124 s at 8 / 210 (the committed Table 4/5 runs' set-up) and 118 s at 32 / 840,
+                                # which needs 75% more samples; steps/s alone would favour 32 (docs/methods.md).
 dr_prob: 0.0                    # domain randomisation off: with 0.2 the chefs learnt slower (pilot tune_r8)
 eval_every: 3                   # ground-truth evaluation from the start state every 3 iterations (~0.3 s each)
 shaping: 1.0                    # training-only dense shaping, annealed to 0 over the run (weight 3 was a trap: tune_r1-r5)
@@ -21,7 +24,7 @@ ppo:
   learning_rate: 0.001
   learning_rate_final: 0.0001   # linear decay: at a constant 1e-3 a chef collapsed in the last iteration (results/pilots/table4_v1)
   n_steps: 105
-  batch_size: 210
+  batch_size: 420               # 4 minibatches of one update (16 × 105), 4 epochs
   n_epochs: 4
   gamma: 0.99
   gae_lambda: 0.95

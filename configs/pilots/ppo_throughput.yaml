@@ -16,8 +16,10 @@ overrides:
   stop_at_task_reward: 140
 rows:
   envs8:
-    display: n_envs 8, batch 210 (shipped)
+    display: n_envs 8, batch 210 (Table 4/5's)
     method: baseline
+    n_envs: 8                 # the base's set-up when this pilot ran (the committed Table 4/5 runs'); now 16
+    ppo: {batch_size: 210}
   envs16:
     display: n_envs 16, batch 420
     method: baseline
