@@ -201,7 +201,7 @@ def test_eval_keeps_the_games_own_stochastic_coplayers() -> None:
 
 def _dry_train(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, args: list[str]) -> tuple[Any, Any]:
     """Run `prcli train ARGS` with training replaced by a recorder: (CLI result, (config, run dir))."""
-    import prcli.train.trainer as trainer
+    import prcli.train.runs as runs
 
     seen: list[Any] = []
 
@@ -210,7 +210,7 @@ def _dry_train(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, args: list[str])
         return {"recorded": True}
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(trainer, "start_run", record)
+    monkeypatch.setattr(runs, "start_run", record)
     result = runner.invoke(app, ["train", *args, "--no-progress"], env={"COLUMNS": "80"})
     assert result.exit_code == 0, result.output
     return result, seen[0]

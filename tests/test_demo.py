@@ -15,7 +15,7 @@ runner = CliRunner()
 
 def test_demo_kitchen_part_compares_the_scripted_strategies(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import prcli.experiments.demo as demo
-    import prcli.train.trainer as trainer
+    import prcli.train.runs as runs
 
     monkeypatch.setattr(demo, "solve_small_games", lambda out, log: None)  # the small-game parts are tested elsewhere
     monkeypatch.setattr(demo, "train_small_game", lambda out, log: "| small game table |\n")
@@ -23,7 +23,7 @@ def test_demo_kitchen_part_compares_the_scripted_strategies(tmp_path: Path, monk
     def no_training(*args, **kwargs):  # type: ignore[no-untyped-def]
         raise AssertionError("the demo's kitchen part trains nothing (it was a 1-iteration smoke run)")
 
-    monkeypatch.setattr(trainer, "run_or_reuse", no_training)
+    monkeypatch.setattr(runs, "run_or_reuse", no_training)
     result = runner.invoke(app, ["demo", "--out", str(tmp_path)], env={"COLUMNS": "80"})
     assert result.exit_code == 0, result.output
     md = (tmp_path / "close_pot_far_pot_strategies.md").read_text()

@@ -19,7 +19,7 @@ from prcli.games import Game, load_game, random_markov_game
 from prcli.games.actors import FixedActionActor
 from prcli.report.diagnosis import to_json
 from prcli.train.config import load_config
-from prcli.train.trainer import start_run
+from prcli.train.runs import start_run
 
 ASSETS = Path(__file__).parent / "assets"
 runner = CliRunner()

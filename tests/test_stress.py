@@ -205,7 +205,7 @@ def test_fault_config_is_data(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from prcli.train.config import load_config
-    from prcli.train.trainer import start_run
+    from prcli.train.runs import start_run
 
     run = tmp_path_factory.mktemp("stress") / "run"
     start_run(load_config(ASSETS / "tiny.yaml", {"method": "prim", "lambda": 0.5}), run, progress=False)

@@ -9,7 +9,8 @@ from prcli.errors import PrcliError
 from prcli.exact.solve import solve
 from prcli.games import load_game
 from prcli.train.config import load_config
-from prcli.train.trainer import AlternatingTrainer, resume_run, start_run
+from prcli.train.runs import resume_run, start_run
+from prcli.train.trainer import AlternatingTrainer
 
 ASSETS = Path(__file__).parent / "assets"
 
@@ -79,7 +80,7 @@ def test_resume_and_reuse_take_the_callers_threads(tmp_path: Path, monkeypatch: 
     """Threads are a resource: a run started on 2 resumes on the caller's 1, and a finished run is reused."""
     import torch
 
-    from prcli.train.trainer import run_or_reuse
+    from prcli.train.runs import run_or_reuse
 
     run, seen = tmp_path / "run", []
     original = AlternatingTrainer.train

@@ -110,7 +110,7 @@ def train_cmd(
     from prcli.train.config import default_config_for, load_config
     from prcli.train.methods import METHODS
     from prcli.train.rundir import train_run_name
-    from prcli.train.trainer import resume_run, start_run
+    from prcli.train.runs import resume_run, start_run
 
     if resume is not None:
         given = [env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function, adversary_action]

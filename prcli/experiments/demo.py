@@ -48,7 +48,7 @@ def train_small_game(out: Path, log: Log, lam: float = 0.3) -> str:
     from prcli.io import atomic_write_text
     from prcli.train.config import load_config
     from prcli.train.rundir import run_name
-    from prcli.train.trainer import run_or_reuse
+    from prcli.train.runs import run_or_reuse
 
     exact = {a.name: a for a in solve(load_game("larger_attack_defense"), [lam]).actions}
     lines = [

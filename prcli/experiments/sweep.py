@@ -108,7 +108,7 @@ def execute(job: Job) -> dict[str, Any]:
     _prepare(job)
     import torch
 
-    from prcli.train.trainer import run_or_reuse
+    from prcli.train.runs import run_or_reuse
 
     torch.set_num_threads(job.threads)
     run_dir = Path(job.run_dir)

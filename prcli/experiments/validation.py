@@ -23,7 +23,7 @@ from prcli.io import atomic_write_json, atomic_write_text, read_yaml_mapping
 from prcli.train.config import load_config
 from prcli.train.methods import METHODS
 from prcli.train.rundir import load_run_actors, run_name
-from prcli.train.trainer import run_or_reuse
+from prcli.train.runs import run_or_reuse
 
 
 class GameSpec(BaseModel):

@@ -20,22 +20,23 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
+from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
 from tqdm.auto import tqdm
 
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
 from prcli.games import Game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn, observe
-from prcli.io import atomic_write_json, atomic_write_text
+from prcli.io import atomic_write_json
 from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adversary_agreement
 from prcli.train.callbacks import EgoStats, EntropySchedule
-from prcli.train.config import PPOConfig, TrainConfig, load_config
+from prcli.train.config import PPOConfig, TrainConfig
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics
+from prcli.train.logs import AppendingCSVOutputFormat, truncate_progress
 from prcli.train.methods import EgoContext, get_method
 from prcli.train.networks import policy_kwargs
-from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name, load_run_config
+from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name
 from prcli.train.shaping import PenaltyRamp, ShapingReward
 from prcli.train.state_buffer import StateBuffer
 from prcli.train.task_value import TaskValueNet, TaskValueTraining
@@ -207,7 +208,7 @@ class AlternatingTrainer:
             folder = self.layout.logs(name)
             folder.mkdir(parents=True, exist_ok=True)
             csv_path = folder / "progress.csv"
-            _truncate_progress(csv_path, int(model.num_timesteps))
+            truncate_progress(csv_path, int(model.num_timesteps))
             model.set_logger(Logger(str(folder), [AppendingCSVOutputFormat(str(csv_path)), TensorBoardOutputFormat(str(folder))]))
         self._logs_open = True
 
@@ -378,135 +379,3 @@ class _LazyCritic:
 
     def values(self, states: Sequence[Hashable]) -> np.ndarray:
         return CriticValue(self.trainer.game, self.ego, self.trainer.agents[self.ego]).values(states)
-
-
-def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
-    """Train a new run into ``run_dir`` (which must not already hold a run)."""
-    if RunDir(run_dir).is_run:
-        if RunDir(run_dir).is_finished:
-            raise PrcliError(
-                f"{run_dir} already holds a finished run; evaluate it with `prcli eval {run_dir}` "
-                "(or `prcli render` / `prcli stress`), or train a new one with another --out"
-            )
-        raise PrcliError(
-            f"{run_dir} already holds an unfinished run; continue it with `prcli train --resume {run_dir}` "
-            "or choose another --out"
-        )
-    existed = run_dir.exists()
-    try:
-        trainer = AlternatingTrainer(config, run_dir, progress=progress)
-    except BaseException:
-        if not existed:  # nothing half-written: a run that could not even be built leaves no directory
-            shutil.rmtree(run_dir, ignore_errors=True)
-        raise
-    atomic_write_text(RunDir(run_dir).config, config.to_yaml())
-    return trainer.train()
-
-
-def resume_run(
-    run_dir: Path, *, progress: bool = True, threads: int | None = None, restart_unstarted: bool = False
-) -> dict[str, Any]:
-    """Continue an interrupted run from its last checkpoint, on ``threads`` torch threads if given.
-
-    The thread count is the caller's resource, not the run's identity: a run started with 2 threads and
-    resumed by a sweep that gives each worker 1 must use 1, or the two workers' intra-op threads
-    oversubscribe the cores (4-5x slower, ``benchmarks/explosion_slowdown.py``).
-
-    A run without a checkpoint (``models/`` missing) is refused, unless ``restart_unstarted`` and it
-    never logged an iteration either (a sweep worker killed in its first iteration): that run starts over.
-    """
-    cfg = load_run_config(run_dir)
-    if threads is not None:
-        cfg = cfg.model_copy(update={"threads": threads})
-    if RunDir(run_dir).is_finished:
-        raise PrcliError(
-            f"{run_dir} is finished (eval.json exists); nothing to resume — evaluate it with `prcli eval {run_dir}`, "
-            "or start a new run with another --out"
-        )
-    checkpointed = RunDir(run_dir).models.is_dir() or RunDir(run_dir).models_old.is_dir()
-    metrics = RunDir(run_dir).metrics
-    unstarted = not metrics.is_file() or not metrics.read_text().strip()
-    if not checkpointed and restart_unstarted and unstarted:
-        return AlternatingTrainer(cfg, run_dir, progress=progress).train()
-    if not checkpointed:
-        raise PrcliError(
-            f"{run_dir}: no checkpoint to resume from (models/ is missing); "
-            "start a new run with another --out, or move this directory away"
-        )
-    trainer = AlternatingTrainer(cfg, run_dir, progress=progress)
-    trainer.load_checkpoint()  # validates state.json, every model and task-value net; writes nothing
-    _truncate_metrics(RunDir(run_dir).metrics, trainer.iteration)
-    return trainer.train()
-
-
-def run_or_reuse(config: TrainConfig, run_dir: Path, *, progress: bool = False) -> tuple[dict[str, Any], str]:
-    """Reuse a finished run, resume an interrupted one, or start it; returns (final eval, what happened)."""
-    if RunDir(run_dir).is_finished:
-        saved = load_config(RunDir(run_dir).config)
-        if saved.model_dump(exclude={"threads"}) != config.model_dump(exclude={"threads"}):
-            raise PrcliError(f"{run_dir} holds a finished run with a different config; move it away or choose another directory")
-        return json.loads(RunDir(run_dir).eval.read_text()), "reused"
-    if RunDir(run_dir).is_run:
-        return resume_run(run_dir, progress=progress, threads=config.threads, restart_unstarted=True), "resumed"
-    return start_run(config, run_dir, progress=progress), "trained"
-
-
-class AppendingCSVOutputFormat(CSVOutputFormat):
-    """SB3's CSV writer, continuing an existing ``progress.csv`` instead of truncating it (``"w+"``).
-
-    The file is opened ``"r+"`` so that SB3's rewrite of the header when new keys appear (seek to 0,
-    rewrite every line) still works; the existing header's keys are the starting columns.
-    """
-
-    def __init__(self, filename: str) -> None:
-        path = Path(filename)
-        if not path.is_file() or path.stat().st_size == 0:
-            super().__init__(filename)
-            return
-        self.file = open(path, "r+")  # noqa: SIM115 - closed by Logger.close like SB3's own
-        header = self.file.readline().rstrip("\n")
-        self.keys = header.split(",") if header else []
-        self.separator, self.quotechar = ",", '"'
-        self.file.seek(0, 2)
-
-
-def _truncate_progress(path: Path, num_timesteps: int) -> None:
-    """Drop ``progress.csv`` rows logged past the checkpoint (``time/total_timesteps`` beyond it)."""
-    import csv
-    import io
-
-    if not path.is_file() or path.stat().st_size == 0:
-        return
-    text = path.read_text()
-    rows = list(csv.reader(io.StringIO(text)))
-    if not rows or "time/total_timesteps" not in rows[0]:
-        return
-    col = rows[0].index("time/total_timesteps")
-
-    def past(row: list[str]) -> bool:
-        try:
-            return float(row[col]) > num_timesteps
-        except (IndexError, ValueError):
-            return False
-
-    keep = [r for r in rows[1:] if not past(r)]
-    if len(keep) == len(rows) - 1:
-        return
-    buf = io.StringIO()
-    csv.writer(buf, lineterminator="\n").writerows([rows[0], *keep])
-    atomic_write_text(path, buf.getvalue())
-
-
-def _truncate_metrics(path: Path, iteration: int) -> None:
-    """Drop metric rows past the checkpoint (they will be recomputed)."""
-    if not path.exists():
-        return
-    rows = [line for line in path.read_text().splitlines() if line.strip()]
-    keep = []
-    for line in rows:
-        try:
-            if json.loads(line)["iteration"] <= iteration:
-                keep.append(line)
-        except (json.JSONDecodeError, KeyError):
-            break
-    atomic_write_text(path, "".join(k + "\n" for k in keep))
