@@ -250,3 +250,12 @@ def test_stop_at_task_reward_ends_after_the_first_evaluation_that_reaches_it(tmp
     assert out["training"]["stopped"] == "task_reward_reached" and out["training"]["iterations"] == 1
     full = start_run(cfg.model_copy(update={"stop_at_task_reward": None}), tmp_path / "full", progress=False)
     assert full["training"]["iterations"] == 8 and full["training"]["stopped"] == "completed"
+
+
+def test_deviation_dr_trains_and_starts_episodes_off_policy(tmp_path: Path) -> None:
+    cfg = _cfg(env="two_step_trust", method="prim", dr_prob=0.5, dr_source="deviation")
+    trainer = AlternatingTrainer(cfg, tmp_path / "run", progress=False)
+    trainer.train()
+    env = trainer.agents[0].get_env()
+    assert env.dr_source == "deviation" and len(env.state_buffer) > 0  # type: ignore[union-attr]
+    assert all(adv.get_env().dr_prob == 0.0 for adv in trainer.adversaries.values())  # type: ignore[union-attr]

@@ -145,3 +145,24 @@ def test_adversary_reward_is_normalised_loss_of_the_ego() -> None:
         _, reward, done, _ = env.step_wait()
         assert done.all()
         assert reward == pytest.approx(offset - np.array([3, 3, 0, 3, 3, 0, 0, 0]))
+
+
+def test_deviation_starts_are_one_step_off_a_visited_state() -> None:
+    """dr_source 'deviation': episodes start one joint step after a visited state, a random co-player deviating."""
+    from prcli.games import load_game
+    from prcli.games.actors import UniformActor
+    from prcli.train.state_buffer import StateBuffer
+
+    game = load_game("close_pot_far_pot")
+    buffer = StateBuffer()
+    start = game.initial_state()  # type: ignore[attr-defined]
+    buffer.extend([start])
+    env = EgoVecEnv(
+        game, 0, 16, {1: UniformActor(6)}, dr_prob=1.0, dr_source="deviation", ego_actor=UniformActor(6), state_buffer=buffer
+    )
+    env.reset()
+    assert all(s.t == 1 for s in env.states)  # type: ignore[attr-defined]
+    successors = {game.step(start, (a, b)).next_state for a in range(6) for b in range(6)}  # type: ignore[attr-defined]
+    assert set(env.states) <= successors and len(set(env.states)) > 1
+    with pytest.raises(ValueError, match="deviation"):
+        EgoVecEnv(game, 0, 2, {1: UniformActor(6)}, dr_prob=1.0, dr_source="deviation")

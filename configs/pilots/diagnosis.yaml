@@ -12,6 +12,8 @@ overrides:
   threads: 1                # the two pilot sweeps run side by side, one worker each: one torch thread per run
   total_steps: 483_840      # 36 iterations per chef (twice the committed Table 4 budget)
   shaping_anneal_steps: 483_840
+  n_envs: 8                 # the base's set-up when these pilots ran (now 16)
+  ppo: {batch_size: 210}
 rows:
   prim:
     display: PRIM (shipped)

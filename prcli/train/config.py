@@ -65,6 +65,12 @@ class TrainConfig(Strict):
     n_envs: int = Field(8, ge=1, description="Vectorised envs per agent (DummyVecEnv-style, one process).")
     learners: list[str] | None = Field(None, description="Agents that learn; others follow the game file's policy. None = all.")
     dr_prob: float = Field(0.0, ge=0, le=1, description="Probability of a domain-randomised episode start.")
+    dr_source: Literal["random", "deviation"] = Field(
+        "random",
+        description="Where domain-randomised episodes start: random valid states (game.random_state), or "
+        "'deviation': a visited state one step after a random co-player's random action (the off-policy "
+        "states PRIM's estimate values; the agents' episodes only).",
+    )
     dr_prob_final: float | None = Field(
         None,
         ge=0,

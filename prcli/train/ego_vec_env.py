@@ -30,8 +30,12 @@ class EgoVecEnv(VecEnv):
     Args:
         coplayers: an :class:`Actor` for every agent other than ``ego``; read at every step, so
             swapping in newer policies between training phases needs no rebuild.
-        dr_prob: probability that an episode starts in a domain-randomised state (games that offer
-            ``supports_random_states``), Sec. 6.3.
+        dr_prob: probability that an episode starts in a domain-randomised state, Sec. 6.3.
+        dr_source: where such a start comes from: ``random`` (``game.random_state``, games that declare
+            ``supports_random_states``), or ``deviation``: a visited state (from ``state_buffer``) after
+            one joint step in which one co-player, drawn uniformly, plays a uniformly random action and
+            everyone else their current policy (``ego_actor`` for the ego) — the off-policy states whose
+            values PRIM's counterfactual estimate asks the critic for.
         state_buffer: visited states are recorded here for the adversaries' training.
     """
 
@@ -44,16 +48,22 @@ class EgoVecEnv(VecEnv):
         *,
         seed: int = 0,
         dr_prob: float = 0.0,
+        dr_source: str = "random",
+        ego_actor: Actor | None = None,
         state_buffer: StateBuffer | None = None,
         action_hook: ActionHook | None = None,
         reward_hook: RewardHook | None = None,
     ) -> None:
+        if dr_source not in ("random", "deviation"):
+            raise ValueError(f"dr_source must be 'random' or 'deviation', got {dr_source!r}")
+        if dr_source == "deviation" and (ego_actor is None or state_buffer is None):
+            raise ValueError("dr_source 'deviation' needs the ego's actor and a state buffer")
         missing = sorted(set(range(game.num_agents)) - {ego} - set(coplayers))
         if missing:
             raise ValueError(f"no actor for co-players {missing}")
         self.game, self.ego = game, ego
         self.coplayers = dict(coplayers)
-        self.dr_prob = dr_prob
+        self.dr_prob, self.dr_source, self.ego_actor = dr_prob, dr_source, ego_actor
         self.state_buffer = state_buffer
         self.action_hook, self.reward_hook = action_hook, reward_hook
         self.rng = np.random.default_rng(seed)
@@ -68,16 +78,35 @@ class EgoVecEnv(VecEnv):
 
     # ---- episode management -------------------------------------------------------------
     def _start(self, env_ids: np.ndarray) -> None:
-        randomise = self.game.supports_random_states and self.dr_prob > 0
+        deviate = self.dr_source == "deviation" and self.dr_prob > 0 and len(self.state_buffer or ()) > 0
+        randomise = self.dr_source == "random" and self.game.supports_random_states and self.dr_prob > 0
+        deviated = []
         for k in env_ids:
             if randomise and self.rng.random() < self.dr_prob:
                 self.states[k] = self.game.random_state(self.rng)
+            elif deviate and self.rng.random() < self.dr_prob:
+                deviated.append(int(k))
             else:
                 self.states[k] = self.game.sample_initial(self.rng)
             self.t[k] = 0
             self.ep_return[k] = 0.0
+        if deviated:
+            for k, state in zip(deviated, self.deviation_starts(len(deviated)), strict=True):
+                self.states[k] = state
         if self.action_hook is not None and len(env_ids):
             self.action_hook.on_reset(self, env_ids)
+
+    def deviation_starts(self, n: int) -> list[Hashable]:
+        """``n`` visited states, each advanced by one step in which one random co-player acts at random."""
+        assert self.state_buffer is not None and self.ego_actor is not None
+        states = self.state_buffer.sample(n, self.rng)
+        joint = self.coplayer_actions(states, sample_actions(self.ego_actor.probs(states, self.obs(states)), self.rng))
+        cops = np.array(sorted(self.coplayers))
+        who = cops[self.rng.integers(len(cops), size=n)]
+        for row, j in enumerate(who):
+            joint[row, j] = self.rng.integers(self.game.num_actions(int(j)))
+        nxt, _ = self.game.step_batch(states, joint, self.rng)
+        return [s2 if not self.game.is_terminal(s2) else self.game.sample_initial(self.rng) for s2 in nxt]
 
     def obs(self, states: Sequence[Hashable] | None = None) -> np.ndarray:
         """The ego's observations of ``states`` (default: the current ones)."""

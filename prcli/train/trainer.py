@@ -167,6 +167,8 @@ class AlternatingTrainer:
                 {j: refs[j] for j in self.coplayers(i)},
                 seed=cfg.seed + 101 * i,
                 dr_prob=cfg.dr_prob,
+                dr_source=cfg.dr_source,
+                ego_actor=refs[i],
                 state_buffer=self.buffers[i],
                 action_hook=action_hook,
                 reward_hook=reward_hook,
@@ -189,7 +191,7 @@ class AlternatingTrainer:
                     value,
                     gamma=cfg.ppo.gamma,
                     normalise=not cfg.ablation.no_adversary_norm,
-                    dr_prob=cfg.dr_prob,
+                    dr_prob=cfg.dr_prob if cfg.dr_source == "random" else 0.0,  # deviation starts: agents only
                     seed=cfg.seed + 1000 + 10 * i + j,
                 )
                 self.adversaries[(i, j)] = self._ppo(adv_env, cfg.adversary_ppo, cfg.seed + 1000 + 10 * i + j)
@@ -324,7 +326,8 @@ class AlternatingTrainer:
             row: dict[str, Any] = {"iteration": self.iteration + 1}
             if cfg.dr_prob_final is not None:  # the DR schedule: every env's episode starts of this iteration
                 row["train/dr_prob"] = p = cfg.dr_prob_at(self.iteration)
-                for model in self._models().values():
+                models = self._models().values() if cfg.dr_source == "random" else self.agents.values()
+                for model in models:
                     model.get_env().set_attr("dr_prob", p)  # type: ignore[union-attr]
             for i in self.learners:
                 callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
