@@ -107,7 +107,7 @@ def kitchen_strategies(out: Path, log: Log, lam: float = 0.25) -> dict[str, Any]
     peak_frame = out / f"{KITCHEN}_{loud}_peak_power_step.png"
     shutil.copyfile(render_dir / f"frame_{peak:03d}.png", peak_frame)
     log(f"rendered {summary['steps']} frames of {loud} to {render_dir}/episode.gif")
-    log(f"a highest-power step: t={peak}, power {total[peak]:g} → {peak_frame}")
+    log(f"a highest-power step: step {peak + 1}/{game.horizon} (t = {peak}), power {total[peak]:g} → {peak_frame}")
     return {"table": table, "rows": rows, "strategy": loud, "render": summary, "peak_step": peak, "peak_frame": peak_frame}
 
 
