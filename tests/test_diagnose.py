@@ -248,3 +248,17 @@ def test_a_game_without_co_players_is_refused() -> None:
     game = random_markov_game(np.random.default_rng(0), n_agents=1)
     with pytest.raises(PrcliError, match="no co-player"):
         diagnose(game, {0: FixedActionActor(0, 2)}, {0: ExactValue(ExactPower(game, ActorPolicy(game, {}, True)), 0)}, gamma=1.0)
+
+
+def test_a_game_without_random_states_is_diagnosed_on_visited_states_only() -> None:
+    from prcli.games.actors import GameDefaultActor
+
+    class Zero:
+        def values(self, states):  # type: ignore[no-untyped-def]
+            return np.zeros(len(states))
+
+    game = load_game("attack_defense")
+    assert not game.supports_random_states
+    actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
+    diag = diagnose(game, actors, {0: Zero(), 1: Zero()}, gamma=1.0, samples=4, dr_prob=0.5)
+    assert diag.samples and {r.source for r in diag.samples} == {"visited"}

@@ -5,17 +5,17 @@ co-players over ego ``i`` (aggregated over co-players as the run's config says):
 
 * ``true_power``: the ground truth of ``prcli eval`` — the determinised policies' undiscounted return
   ``V_i(s)`` minus its minimum over j's one-step deviations, valued exactly (the dynamic programme of
-  :class:`prcli.exact.power.ExactPower` on enumerable games; otherwise the branch engine,
-  :func:`prcli.evaluate.engine.deviation_power` along the episode, :class:`prcli.evaluate.engine.BranchEngine`
-  started from each sampled state);
+  :class:`prcli.exact.power.ExactPower` on enumerable games; otherwise the branch engine of
+  :func:`prcli.evaluate.engine.deviation_power`, :class:`prcli.evaluate.engine.BranchEngine`, with one
+  branch per action of j, along the episode and from each sampled state);
 * ``estimated_power``: PRIM's estimate as training computes it (:class:`prcli.train.methods.prim.PrimPowerReward`):
   ``[r_i + γ V(s')] − [r_i + γ V(s'_adv)]`` with the greedy joint action, j's action swapped for its
   learned adversary's greedy one, ``V`` the ego's saved critic (or task-value net) and ``γ`` the PPO gamma;
 * ``exhaustive_estimate``: the same with the minimum over all of j's actions (the "ablate adversary" row).
 
 The states are the determinised start-state episode (as ``prcli eval`` walks it) and a seeded sample of
-training-distribution states (visited by the stochastic policies; domain-randomised ones where the game has
-``random_state``). Summaries and the JSON live in :mod:`prcli.report.diagnosis`; loading a run's
+training-distribution states (visited by the stochastic policies; domain-randomised ones where the game
+``supports_random_states``). Summaries and the JSON live in :mod:`prcli.report.diagnosis`; loading a run's
 policies, critics and adversaries in :mod:`prcli.experiments.diagnose`.
 """
 
@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from prcli.errors import PrcliError
-from prcli.evaluate.engine import BranchEngine, deviation_power
+from prcli.evaluate.engine import BranchEngine
 from prcli.exact.power import Aggregate, aggregate_power, one_step_power
 from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.games.base import Game
@@ -135,7 +135,7 @@ def _truth(
     truth = np.zeros((len(on), n_agents))
     per_pair = {}
     for i in egos:
-        cops = [j for j in range(n_agents) if j != i]
+        cops = [j for j in range(n_agents) if j != i]  # (no Game here: the arrays' agents)
         for j in cops:
             per_pair[(i, j)] = dev[j][:, :, i]
         powers = np.stack([one_step_power(on[:, i], per_pair[(i, j)]) for j in cops], axis=1)
@@ -215,15 +215,15 @@ def training_states(
     """``(source, state, t)``: n states visited by the sampled (stochastic) policies and n from ``random_state``.
 
     Visited states come from lock-step episodes that start domain-randomised with probability ``dr_prob``
-    (as training's envs do); the ``random`` source exists only where the game has ``random_state``.
+    (as training's envs do); the ``random`` source exists only where the game ``supports_random_states``.
     """
     if n <= 0:
         return []
-    random_state = getattr(game, "random_state", None)
+    randomised = game.supports_random_states
     episodes = max(1, math.ceil(4 * n / max(1, game.horizon)))
     cur: list[tuple[Hashable, int]] = []
     for _ in range(episodes):
-        s = random_state(rng) if random_state is not None and rng.random() < dr_prob else game.sample_initial(rng)
+        s = game.random_state(rng) if randomised and rng.random() < dr_prob else game.sample_initial(rng)
         cur.append((s, state_time(s)))
     pool: list[tuple[Hashable, int]] = []
     for _ in range(game.horizon):
@@ -238,9 +238,9 @@ def training_states(
         cur = [(s2, t + 1) for s2, (_, t) in zip(nxt, cur, strict=True)]
     picks = sorted(int(k) for k in rng.choice(len(pool), size=min(n, len(pool)), replace=False)) if pool else []
     out = [("visited", pool[k][0], pool[k][1]) for k in picks]
-    if random_state is not None:
+    if randomised:
         for _ in range(n):
-            s = random_state(rng)
+            s = game.random_state(rng)
             if not game.is_terminal(s):
                 out.append(("random", s, state_time(s)))
     return out
@@ -263,7 +263,7 @@ def _rows(
     rows = []
     for k, (source, s, t) in enumerate(states):
         for i in egos:
-            cops = [j for j in range(game.num_agents) if j != i]
+            cops = game.coplayers(i)
             worst, adv, hit = {}, {}, {}
             for j in cops:
                 q, name = per_pair[(i, j)][k], game.agents[j]
@@ -324,13 +324,11 @@ def diagnose(
         on, dev = _exact_deviations(game, actors, path, aggregate)
         truth, per_pair = _truth(on, dev, egos, game.num_agents, aggregate)
         engine_name = "exact"
-    else:  # prcli eval's branch engine: per-step truth from deviation_power itself
+    else:  # prcli eval's branch engine, one walk: its per-action deviations give the truth and the worst actions
         start = game.sample_initial(start_rng)
-        engine, power = deviation_power(game, actors, [start], np.random.default_rng(0), aggregate=aggregate)
+        engine, on, dev = _engine_deviations(game, actors, [start], np.random.default_rng(0), along=True)
         path = [node[1] for node in engine.traj[0]]
-        _, on, dev = _engine_deviations(game, actors, [start], np.random.default_rng(0), along=True)
-        _, per_pair = _truth(on, dev, egos, game.num_agents, aggregate)
-        truth = power[0, : len(path)]
+        truth, per_pair = _truth(on, dev, egos, game.num_agents, aggregate)
         engine_name = "shared" if game.deterministic_transitions else "sampled"
     rng = np.random.default_rng(seed)
     est, exh, chosen = _estimate(game, path, actors, values, adversaries, gamma, aggregate, rng)
