@@ -48,19 +48,16 @@ def diagnose_cmd(
 
 
 def _write_figure(out: Path, png: bytes, *, force: bool) -> str:
-    """Write ``png`` atomically; an existing different file is an error unless ``force``."""
-    from prcli.io import atomic_write
+    """Write ``png`` atomically; an existing different file is an error unless ``force`` (:func:`prcli.io.no_clobber`)."""
+    from prcli.io import atomic_write, no_clobber
 
-    if out.is_file():
-        if out.read_bytes() == png:
-            return f"{out} is up to date"
-        if not force:
-            raise PrcliError(f"{out} exists with different content; nothing written: choose another --out, or pass --force")
-
+    if out.is_file() and out.read_bytes() == png:
+        return f"{out} is up to date"
     def write(tmp: Path) -> None:
         tmp.write_bytes(png)
 
-    atomic_write(out, write)
+    with no_clobber(force, hint="choose another --out"):
+        atomic_write(out, write)
     return f"wrote {out}"
 
 

@@ -12,7 +12,7 @@ import os
 import tomllib
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from prcli.errors import GameFileError, PrcliError, unknown_choice
 from prcli.games.base import KITCHEN_ENGINES, Game
@@ -76,17 +76,24 @@ def list_games() -> dict[str, Path]:
     return {p.stem: p for p in sorted(root.iterdir()) if p.suffix in GAME_SUFFIXES} if root.is_dir() else {}
 
 
+def check_kitchen_engine(engine: str) -> str:
+    """``engine`` if it names a kitchen engine (``KITCHEN_ENGINES``), else ``PrcliError`` naming the choices."""
+    if engine not in KITCHEN_ENGINES:
+        raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
+    return engine
+
+
 def use_kitchen_engine(game: Game, engine: str) -> Game:
     """Make a kitchen step with ``engine`` (``fast`` or ``simulator``); other games have one way to step.
 
     Raises:
         PrcliError: for an engine name not in ``KITCHEN_ENGINES`` (for any game).
     """
-    if engine not in KITCHEN_ENGINES:
-        raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
-    use = getattr(game, "use_engine", None)
-    if game.is_kitchen and use is not None:
-        use(engine)
+    check_kitchen_engine(engine)
+    if game.is_kitchen:  # the simulator is imported on demand (see above); a kitchen has loaded it already
+        from prcli.games.overcooked import OvercookedGame
+
+        cast(OvercookedGame, game).use_engine(engine)
     return game
 
 

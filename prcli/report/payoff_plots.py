@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from prcli.exact.solve import TOL, ActionValue, Solution  # noqa: E402
+from prcli.games.coins import CoinDivisionGame
 from prcli.io import atomic_write  # noqa: E402
 
 
@@ -41,11 +42,11 @@ TIES_NOTE = "“(+N tied)”: N other actions with the same task value and power
 
 def action_encoding(game: Any) -> str | None:
     """How a game's action names read, for a figure's footnote (coin_division's "c0-c1-..." allocations)."""
-    bins = getattr(game, "bins", None)
-    if bins is None or not hasattr(game, "coins"):
+    if not isinstance(game, CoinDivisionGame):
         return None
+    bins = game.bins
     names = ", ".join("{" + ",".join(b) + "}" for b in bins)
-    divider = game.agents[getattr(game, "divider", 0)]
+    divider = game.agents[game.divider]
     cs = "-".join(f"c{k}" for k in range(len(bins)))
     return f"{divider}'s action {cs}: c_k of the {game.coins} coins go to bin k, bins {names}."
 

@@ -23,10 +23,10 @@ from pathlib import Path
 import yaml
 from stable_baselines3 import PPO
 
-from prcli.errors import PrcliError, unknown_choice
+from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor
-from prcli.games.base import KITCHEN_ENGINES
+from prcli.games.loader import check_kitchen_engine
 from prcli.train.config import TrainConfig, load_config
 
 
@@ -168,13 +168,6 @@ def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[T
     return cfg, game, actors
 
 
-def use_kitchen_engine_name(name: str) -> str:
-    """``name`` if it is a kitchen engine, else ``PrcliError`` naming the choices (checked before any loading)."""
-    if name not in KITCHEN_ENGINES:
-        raise unknown_choice("kitchen engine", name, KITCHEN_ENGINES)
-    return name
-
-
 def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
     """``agent=ACTION`` strings into fixed-action actors."""
     out: dict[int, Actor] = {}
@@ -231,7 +224,7 @@ def resolve_actors(
     """
     cfg: TrainConfig | None = None
     if kitchen_engine is not None:
-        use_kitchen_engine_name(kitchen_engine)
+        check_kitchen_engine(kitchen_engine)  # before any loading
     if run_dir is not None:
         cfg, game, actors = load_run_actors(run_dir, kitchen_engine)
         if env is not None and env != cfg.env:  # the run's policies in another game of the same shapes
