@@ -12,20 +12,23 @@ A run directory written by ``prcli train`` (or a sweep) holds::
     eval_*.json, strategy.json, render/, sweep_row.json
                         what later commands (``prcli eval``, ``strategy``, ``render``, ``sweep``) add
 
-Every module that reads or writes one of these goes through :class:`RunDir`.
+Every module that reads or writes one of these goes through :class:`RunDir`; the loaders below give a
+run's policies (:func:`load_run_actors`), learned adversaries and critics (:func:`load_run_values`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import yaml
 from stable_baselines3 import PPO
 
 from prcli.errors import PrcliError
 from prcli.games import Game, load_game
-from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor
+from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn
 from prcli.games.loader import check_kitchen_engine
 from prcli.train.config import TrainConfig, load_config
 
@@ -254,3 +257,51 @@ def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
             except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
                 raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
     return out
+
+
+def load_run_values(
+    run_dir: Path, cfg: TrainConfig, game: Game, actors: Mapping[int, Actor], rng: np.random.Generator
+) -> dict[int, ValueFn]:
+    """Each learner's ``V`` as its PRIM hook used it: the PPO critic, the task-value net, or rollouts."""
+    from prcli.train.values import CriticValue, RolloutValue
+
+    learners = range(game.num_agents) if cfg.learners is None else [game.agent_index(n) for n in cfg.learners]
+    out: dict[int, ValueFn] = {}
+    for i in learners:
+        if cfg.ablation.no_value_function:
+            out[i] = RolloutValue(game, i, actors, cfg.ppo.gamma, rng)
+        elif cfg.power_value == "task":
+            import torch
+
+            from prcli.train.task_value import TaskValueNet
+
+            net = TaskValueNet(game, i, cfg.network.hidden, gamma=cfg.ppo.gamma)
+            path = RunDir(run_dir).task_value(game.agents[i])
+            try:
+                net.net.load_state_dict(torch.load(path))
+            except (OSError, RuntimeError, ValueError) as e:
+                raise PrcliError(f"{path}: missing or corrupt task-value net ({type(e).__name__})") from None
+            out[i] = net
+        else:
+            actor = actors[i]
+            if not isinstance(actor, ModelActor):
+                raise PrcliError(f"{run_dir}: {game.agents[i]} has no saved PPO model, so no critic to diagnose")
+            out[i] = CriticValue(game, i, actor.model)
+    return out
+
+
+def load_run_adversaries(
+    run_dir: Path, cfg: TrainConfig, game: Game, egos: Sequence[int]
+) -> dict[tuple[int, int], Actor] | None:
+    """The adversaries the run's PRIM estimate used: learned (saved models), a fixed action, or None (exhaustive)."""
+    pairs = [(i, j) for i in egos for j in game.coplayers(i)]
+    if not cfg.uses_adversary and cfg.ablation.fixed_adversary_action is None:
+        return None
+    if (fixed := cfg.ablation.fixed_adversary_action) is not None:
+        return {(i, j): FixedActionActor(game.action_index(j, fixed), game.num_actions(j)) for i, j in pairs}
+    learned = load_adversaries(run_dir, game)
+    names = {(i, j): adversary_model_name(game.agents[j], game.agents[i]) for i, j in pairs}
+    missing = [RunDir(run_dir).model(names[p]).name for p in pairs if p not in learned]
+    if missing:
+        raise PrcliError(f"{run_dir}: a {cfg.method} run without its learned adversary ({missing[0]} missing in models/)")
+    return {p: learned[p] for p in pairs}
