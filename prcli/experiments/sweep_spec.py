@@ -26,13 +26,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from prcli.configs import find_config, merge_mappings
 from prcli.errors import PrcliError
 from prcli.io import REPO_ROOT, read_yaml_mapping
 from prcli.train.config import TrainConfig, load_config
-from prcli.train.methods import METHODS
+from prcli.train.methods import METHODS, MethodName
 
 REPO = REPO_ROOT
 ROW_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -45,16 +45,9 @@ class RowSpec(BaseModel):
 
     model_config = ConfigDict(extra="allow", populate_by_name=True)
     display: str | None = Field(None, description="Name in tables and legends (default: the row's key).")
-    method: str = Field(description="Training method: " + " | ".join(METHODS) + ".")
+    method: MethodName = Field(description="Training method: " + " | ".join(METHODS) + ".")
     lam: float | list[float] | None = Field(None, alias="lambda", description="This row's λ (default: the sweep's).")
     seeds: list[int] | None = Field(None, description="This row's seeds (default: the sweep's).")
-
-    @field_validator("method")
-    @classmethod
-    def _known_method(cls, v: str) -> str:
-        if v not in METHODS:
-            raise ValueError(f"unknown method {v!r}; expected one of {sorted(METHODS)}")
-        return v
 
     def overrides(self) -> dict[str, Any]:
         """The TrainConfig keys this row sets (everything but display, method, lambda, seeds)."""

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from prcli.configs import format_validation_error
 from prcli.errors import PrcliError
@@ -21,7 +21,7 @@ from prcli.exact.solve import TOL, solve
 from prcli.games import load_game
 from prcli.io import atomic_write_json, atomic_write_text, read_yaml_mapping
 from prcli.train.config import load_config
-from prcli.train.methods import METHODS
+from prcli.train.methods import METHODS, MethodName
 from prcli.train.rundir import load_run_actors, run_name
 from prcli.train.runs import run_or_reuse
 
@@ -41,15 +41,7 @@ class ValidationSpec(BaseModel):
     """The grid: methods × games × λ × seeds."""
 
     model_config = ConfigDict(extra="forbid")
-    methods: list[str] = Field(default_factory=lambda: ["prim", "sbpr"])
-
-    @field_validator("methods")
-    @classmethod
-    def _known_methods(cls, v: list[str]) -> list[str]:
-        bad = [m for m in v if m not in METHODS]
-        if bad:
-            raise ValueError(f"unknown method {bad[0]!r}; expected one of {sorted(METHODS)}")
-        return v
+    methods: list[MethodName] = Field(default_factory=lambda: ["prim", "sbpr"])
     seeds: list[int] = Field(default_factory=lambda: [0, 1, 2], min_length=1)
     games: list[GameSpec] = Field(min_length=1)
 

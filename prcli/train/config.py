@@ -6,13 +6,13 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import ConfigDict, Field, ValidationError, model_validator
 
 from prcli.configs import Strict, find_config, format_validation_error, merge_mappings
 from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.base import KitchenEngine
-from prcli.train.methods import METHODS, REGISTRY
+from prcli.train.methods import REGISTRY, MethodName
 
 
 class PPOConfig(Strict):
@@ -56,7 +56,9 @@ class TrainConfig(Strict):
     """Everything ``prcli train`` needs; the resolved copy is written to the run directory."""
 
     env: str = Field("larger_attack_defense", description="Game name in envs/ or path to a game file.")
-    method: str = Field("prim", description="Training method: " + "; ".join(f"{m.name}, {m.summary}" for m in REGISTRY.values()))
+    method: MethodName = Field(
+        "prim", description="Training method: " + "; ".join(f"{m.name}, {m.summary}" for m in REGISTRY.values())
+    )
     lam: float = Field(0.25, ge=0, alias="lambda", description="λ: PRIM penalty weight / SBPR injection probability.")
     seed: int = Field(0, description="Seed for every RNG.")
     total_steps: int = Field(20_000, ge=1, description="Environment steps per learning agent over the whole run.")
@@ -127,13 +129,6 @@ class TrainConfig(Strict):
     ablation: AblationConfig = Field(default_factory=AblationConfig)  # type: ignore[arg-type]
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, populate_by_name=True)
-
-    @field_validator("method")
-    @classmethod
-    def _known_method(cls, v: str) -> str:
-        if v not in REGISTRY:
-            raise ValueError(f"unknown method {v!r}; expected one of {sorted(METHODS)}")
-        return v
 
     @model_validator(mode="after")
     def _check_method_options(self) -> TrainConfig:

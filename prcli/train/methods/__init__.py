@@ -11,6 +11,10 @@ To add a method, write its module (a :class:`~prcli.train.methods.base.Method` s
 
 from __future__ import annotations
 
+from typing import Annotated
+
+from pydantic import AfterValidator
+
 from prcli.errors import unknown_choice
 from prcli.train.methods.base import EgoContext, Method
 from prcli.train.methods.baseline import Baseline
@@ -22,6 +26,17 @@ REGISTRY: dict[str, Method] = {m.name: m for m in (Baseline(), SBPR(), PRIM())}
 METHODS: tuple[str, ...] = tuple(REGISTRY)
 
 
+def known_method(name: str) -> str:
+    """``name`` if a method of that name is registered, else ``ValueError`` naming the choices (config validation)."""
+    if name not in REGISTRY:
+        raise ValueError(f"unknown method {name!r}; expected one of {sorted(METHODS)}")
+    return name
+
+
+#: a config field holding a registered method's name
+MethodName = Annotated[str, AfterValidator(known_method)]
+
+
 def get_method(name: str) -> Method:
     """The registered method called ``name`` (``PrcliError`` naming the choices otherwise)."""
     if name not in REGISTRY:
@@ -29,4 +44,4 @@ def get_method(name: str) -> Method:
     return REGISTRY[name]
 
 
-__all__ = ["METHODS", "REGISTRY", "EgoContext", "Method", "get_method"]
+__all__ = ["METHODS", "REGISTRY", "EgoContext", "Method", "MethodName", "get_method", "known_method"]
