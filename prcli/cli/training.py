@@ -9,6 +9,7 @@ import typer
 
 from prcli.cli.common import ForceOpt, boundary, config_overrides, console
 from prcli.errors import PrcliError
+from prcli.train.methods import METHODS
 
 if TYPE_CHECKING:
     from prcli.train.config import TrainConfig
@@ -60,7 +61,9 @@ def train_cmd(
             f"{DEFAULT_ENV} (the flagship kitchen) and its shipped config.",
         ),
     ] = None,
-    method: Annotated[str | None, typer.Option("--method", help="baseline | sbpr | prim. Default: the config's (prim).")] = None,
+    method: Annotated[
+        str | None, typer.Option("--method", help=f"{' | '.join(METHODS)}. Default: the config's (prim).")
+    ] = None,
     lam: Annotated[
         float | None,
         typer.Option(
@@ -108,7 +111,6 @@ def train_cmd(
     """
     from prcli.errors import unknown_choice
     from prcli.train.config import default_config_for, load_config
-    from prcli.train.methods import METHODS
     from prcli.train.rundir import train_run_name
     from prcli.train.runs import resume_run, start_run
 

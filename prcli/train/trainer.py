@@ -115,10 +115,6 @@ class AlternatingTrainer:
         pk = policy_kwargs(self.cfg.network.arch, self.cfg.network.hidden, env.observation_space)
         return PPO("MlpPolicy", env, policy_kwargs=pk, seed=seed, device="cpu", verbose=0, **kw)
 
-    def coplayers(self, ego: int) -> list[int]:
-        """Every agent other than ``ego``."""
-        return self.game.coplayers(ego)
-
     def value_fn(self, ego: int) -> ValueFn:
         """``V_ego``: the ego's PPO critic, a task-only value net, or rollouts (no-value-function ablation)."""
         cfg = self.cfg
@@ -142,9 +138,9 @@ class AlternatingTrainer:
         """The method's hooks for ``ego``, plus the game-level training rewards (shaping, penalty ramp)."""
         cfg, game = self.cfg, self.game
         if cfg.ablation.fixed_adversary_action is not None:
-            for j in self.coplayers(ego):  # fail at construction, naming the bad action
+            for j in self.game.coplayers(ego):  # fail at construction, naming the bad action
                 game.action_index(j, cfg.ablation.fixed_adversary_action)
-        ctx = EgoContext(cfg, game, ego, self.coplayers(ego), adversaries, value, self.rng)
+        ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng)
         action_hook, method_reward = self.method.hooks(ctx)
         rewards = [] if method_reward is None else [method_reward]
         if cfg.shaping > 0:
@@ -157,14 +153,14 @@ class AlternatingTrainer:
         cfg, game = self.cfg, self.game
         refs = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
         for i in self.learners:
-            adv = {j: ActorRef(self.adv_actors, (i, j)) for j in self.coplayers(i)}
+            adv = {j: ActorRef(self.adv_actors, (i, j)) for j in self.game.coplayers(i)}
             value = self.value_fn(i)
             action_hook, reward_hook = self.hooks[i] = self._ego_hooks(i, dict(adv), value)
             env = EgoVecEnv(
                 game,
                 i,
                 cfg.n_envs,
-                {j: refs[j] for j in self.coplayers(i)},
+                {j: refs[j] for j in self.game.coplayers(i)},
                 seed=cfg.seed + 101 * i,
                 dr_prob=cfg.dr_prob,
                 dr_source=cfg.dr_source,
@@ -177,7 +173,7 @@ class AlternatingTrainer:
             self.actors[i] = ModelActor(self.agents[i])
         for i in self.learners:
             value = self.value_fn(i)
-            for j in self.coplayers(i):
+            for j in self.game.coplayers(i):
                 self.adv_actors[(i, j)] = self.default_adversary(i, j, value)
                 if not cfg.uses_adversary:
                     continue

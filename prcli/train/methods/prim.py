@@ -73,7 +73,6 @@ class PrimPowerReward:
         next_states: Sequence[Hashable],
         rewards: np.ndarray,
     ) -> np.ndarray:
-
         n, ego = len(states), env.ego
         all_next: list[Hashable] = list(next_states)
         all_rew: list[np.ndarray] = [rewards[:, ego]]
