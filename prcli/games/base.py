@@ -29,6 +29,15 @@ KitchenEngine = Literal["fast", "simulator"]
 KITCHEN_ENGINES: tuple[str, ...] = get_args(KitchenEngine)
 
 
+def check_kitchen_engine(engine: str) -> str:
+    """``engine`` if it names a kitchen engine (``KITCHEN_ENGINES``), else ``PrcliError`` naming the choices."""
+    from prcli.errors import unknown_choice
+
+    if engine not in KITCHEN_ENGINES:
+        raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
+    return engine
+
+
 class Outcome(NamedTuple):
     """One branch of a stochastic transition: probability, next state and every agent's reward."""
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from prcli.errors import GameFileError, PrcliError, unknown_choice
-from prcli.games.base import KITCHEN_ENGINES, Game
+from prcli.games.base import Game, check_kitchen_engine
 from prcli.games.coins import CoinDivisionGame
 from prcli.games.markov import MarkovGame
 from prcli.games.matrix import MatrixGame
@@ -74,13 +74,6 @@ def list_games() -> dict[str, Path]:
     """Every game file in the game directory, by name (file stem)."""
     root = find_envs_dir()
     return {p.stem: p for p in sorted(root.iterdir()) if p.suffix in GAME_SUFFIXES} if root.is_dir() else {}
-
-
-def check_kitchen_engine(engine: str) -> str:
-    """``engine`` if it names a kitchen engine (``KITCHEN_ENGINES``), else ``PrcliError`` naming the choices."""
-    if engine not in KITCHEN_ENGINES:
-        raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
-    return engine
 
 
 def use_kitchen_engine(game: Game, engine: str) -> Game:

@@ -29,7 +29,7 @@ from stable_baselines3 import PPO
 from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn
-from prcli.games.loader import check_kitchen_engine
+from prcli.games.base import check_kitchen_engine
 from prcli.train.config import TrainConfig, load_config
 
 

@@ -47,8 +47,8 @@ from overcooked.mdp.overcooked_mdp import (
     Recipe,
 )
 
-from prcli.errors import PrcliError, unknown_choice
-from prcli.games.base import KITCHEN_ENGINES, AdversaryProbe, Game, JointAction, KitchenEngine, Outcome
+from prcli.errors import PrcliError
+from prcli.games.base import KITCHEN_ENGINES, AdversaryProbe, Game, JointAction, KitchenEngine, Outcome, check_kitchen_engine
 from prcli.games.overcooked import encoding, randomise, spec
 from prcli.games.overcooked.engine import FastKitchenEngine
 from prcli.games.overcooked.simulator import SimState, item_of, sim_object
@@ -290,8 +290,7 @@ class OvercookedGame(Game):
         Raises:
             PrcliError: for an engine not in ``KITCHEN_ENGINES``.
         """
-        if engine not in KITCHEN_ENGINES:
-            raise unknown_choice("kitchen engine", engine, KITCHEN_ENGINES)
+        check_kitchen_engine(engine)
         step: Any = self._simulate
         if engine == "fast":
             reason = FastKitchenEngine.supports(self)
