@@ -262,3 +262,17 @@ def test_a_game_without_random_states_is_diagnosed_on_visited_states_only() -> N
     actors = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     diag = diagnose(game, actors, {0: Zero(), 1: Zero()}, gamma=1.0, samples=4, dr_prob=0.5)
     assert diag.samples and {r.source for r in diag.samples} == {"visited"}
+
+
+def test_diagnose_table_rebuilds_the_reports_pilot_rows_from_committed_runs(tmp_path: Path) -> None:
+    root = Path(__file__).resolve().parents[1] / "results" / "pilots"
+    prim, base = root / "diagnosis_242k" / "cpfp_prim_seed0", root / "diagnosis_242k" / "cpfp_baseline_seed0"
+    out = runner.invoke(app, ["diagnose-table", str(prim), str(base)])
+    assert out.exit_code == 0, out.output
+    rows = [r for r in out.stdout.splitlines() if r.startswith("| `")]
+    assert len(rows) == 4 and "| 2940 |" in rows[0] and "| 0.11 |" in rows[0]  # 326 / 2940 of the onion chef
+    assert rows[2].split("|")[9].strip() == "—"  # a baseline has no training estimate
+    conv = runner.invoke(app, ["diagnose-table", "--convergence", str(root / "budget" / "baseline__lam0.25__seed0")])
+    assert conv.exit_code == 0 and "| 0 / 0 |" in conv.stdout  # the collapsed baseline
+    bad = runner.invoke(app, ["diagnose-table", str(tmp_path)])
+    assert bad.exit_code == 2 and "diagnose.json" in bad.stderr

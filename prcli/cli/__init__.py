@@ -11,7 +11,7 @@ import typer
 
 from prcli.cli.common import boundary
 from prcli.cli.demo import demo_cmd
-from prcli.cli.diagnose import diagnose_cmd
+from prcli.cli.diagnose import diagnose_cmd, diagnose_table_cmd
 from prcli.cli.evaluation import eval_cmd, render_cmd, strategy_cmd
 from prcli.cli.games import check_cmd, equilibrium_cmd, games_cmd, plot_payoffs_cmd, solve_cmd
 from prcli.cli.stress import plot_stress_cmd, stress_cmd, stress_table_cmd
@@ -40,6 +40,7 @@ app.command("stress-table")(stress_table_cmd)
 app.command("stress")(stress_cmd)
 app.command("strategy")(strategy_cmd)
 app.command("diagnose")(diagnose_cmd)
+app.command("diagnose-table")(diagnose_table_cmd)
 app.command("sweep")(boundary(sweep_cmd))
 app.command("table")(boundary(table_cmd))
 app.command("export")(boundary(export_cmd))

@@ -120,3 +120,16 @@ def _print_tables(res: dict[str, Any]) -> None:
                 f"{_fmt(m['true_mean'])} / {_fmt(m['estimated_mean'])} / {_fmt(m['exhaustive_mean'])} (n={m['n']})",
             )
     console.print(t3)
+
+
+@boundary
+def diagnose_table_cmd(
+    run_dirs: Annotated[list[Path], typer.Argument(help="Diagnosed run directories (each with diagnose.json).")],
+    convergence: Annotated[
+        bool, typer.Option("--convergence", help="Instead: evaluations over training and late vs earlier power.")
+    ] = False,
+) -> None:
+    """Markdown table over diagnosed runs (truth vs PRIM's estimate), or --convergence of training runs."""
+    from prcli.report.diagnosis import convergence_table, pilot_table
+
+    sys.stdout.write(convergence_table(run_dirs) if convergence else pilot_table(run_dirs))

@@ -8,14 +8,19 @@ lives in ``samples``.
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
+from prcli.errors import PrcliError
 from prcli.evaluate.diagnose import Diagnosis, StepRow
+from prcli.train.rundir import RunDir
 
 CATASTROPHE = 0.5  # a step is catastrophic when the true power is at least this fraction of the return-to-go
 TIME_BINS = 5  # equal-width bins of the time left, for the time-blind decomposition
@@ -155,3 +160,94 @@ def to_json(diag: Diagnosis) -> dict[str, Any]:
             "by_time_left": by_time_left(diag),
         },
     }
+
+
+def _read(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _fmt(x: float | None) -> str:
+    return "—" if x is None else f"{x:.2f}"
+
+
+def pilot_table(run_dirs: Sequence[Path]) -> str:
+    """Markdown: per diagnosed run and ego, the truth (determinised, stochastic bracket) against PRIM's estimates.
+
+    Reads what ``prcli diagnose RUN --json > RUN/diagnose.json`` and ``prcli eval RUN --stochastic --samples M
+    --json > RUN/eval_stochastic_samplesM.json`` left in each run directory, beside its ``eval.json``,
+    ``metrics.jsonl`` and ``config.yaml``. "Training estimate" is the run's own ``power/estimate`` of its last
+    4 iterations (mean per step × the horizon); runs without one (the baseline) show "—".
+    """
+    head = (
+        "| run | steps/chef | agent | task det. / stoch. | true power (det.) | true power (stoch., cross-fit–plug-in) "
+        "| estimate (episode) | exhaustive (episode) | training estimate ×105 | estimate / det. truth "
+        "| training est. / stoch. truth | Spearman | adversary agreement |"
+    )
+    rows = [head, "|" + "---|" * 13]
+    for d in run_dirs:
+        layout = RunDir(Path(d))
+        ev, dj = _read(layout.eval), _read(layout.path / "diagnose.json")
+        if not ev or not dj:
+            raise PrcliError(f"{d}: needs eval.json and diagnose.json (prcli diagnose {d} --json > {d}/diagnose.json)")
+        stoch = None
+        for f in sorted(layout.path.glob("eval_stochastic_samples*.json")):
+            stoch = (_read(f) or {}).get("stochastic")
+        metrics = [json.loads(line) for line in layout.metrics.read_text().splitlines() if line.strip()]
+        method = (yaml.safe_load(layout.config.read_text()) or {}).get("method")
+        horizon = int(dj["samples"]["setup"]["horizon"]) if "setup" in dj.get("samples", {}) else 105
+        steps = ev["training"]["env_steps"][next(iter(dj["summary"]))]
+        for a, s in dj["summary"].items():
+            key = f"power/estimate/{a}"
+            train = sum(r[key] for r in metrics[-4:]) / len(metrics[-4:]) * horizon if method == "prim" else None
+            cells = ["—", "—", "—"]
+            if stoch:
+                lo, hi = stoch["power_crossfit"][a]["mean"], stoch["power_plugin"][a]["mean"]
+                cells = [
+                    f"{stoch['task_reward'][a]['mean']:.0f}",
+                    f"{lo:.0f}–{hi:.0f} (±{stoch['power_plugin'][a]['ci95']:.0f}; {stoch['samples']}×{stoch['episodes']})",
+                    f"{train / ((lo + hi) / 2):.2f}" if train is not None and hi > 0 else "—",
+                ]
+            ratio = s["estimated_sum"] / s["true_sum"] if s["true_sum"] else float("nan")
+            train_cell = "—" if train is None else f"{train:.0f}"
+            rows.append(
+                f"| `{layout.path.name}` | {steps / 1000:.0f}k | {a} | {ev['task_reward']:.0f} / {cells[0]} "
+                f"| {s['true_sum']:.0f} | {cells[1]} | {s['estimated_sum']:.0f} | {s['exhaustive_sum']:.0f} | {train_cell} "
+                f"| {ratio:.2f} | {cells[2]} | {_fmt(s['spearman'])} | {_fmt(s['adversary_agreement'])} |"
+            )
+    return "\n".join(rows) + "\n"
+
+
+def convergence_table(run_dirs: Sequence[Path], fraction: float = 0.2) -> str:
+    """Markdown: has each run stopped changing? Its evaluations, and power late against earlier.
+
+    From ``metrics.jsonl``: the start-state task reward at every evaluation, and the mean power over the
+    last ``fraction`` of the iterations against the ``fraction`` before.
+    """
+    rows = [
+        "| run | determinised start-state task reward at each evaluation | power per agent: mean over the last "
+        f"{fraction:.0%} of iterations vs the {fraction:.0%} before | training return (first agent), first / last iteration |",
+        "|---|---|---|---|",
+    ]
+    for d in run_dirs:
+        layout = RunDir(Path(d))
+        metrics = [json.loads(line) for line in layout.metrics.read_text().splitlines() if line.strip()]
+        evals = [(r["iteration"], r["eval"]) for r in metrics if "eval" in r]
+        if not evals:
+            raise PrcliError(f"{d}: no evaluations in metrics.jsonl")
+        last = metrics[-1]["iteration"]
+        cut, prev = last * (1 - fraction), last * (1 - 2 * fraction)
+        agents = list(evals[0][1]["power"])
+
+        power = "; ".join(f"{_window(evals, cut, last, a):.0f} vs {_window(evals, prev, cut, a):.0f}" for a in agents)
+        key = f"train/task_return/{agents[0]}"
+        task = " ".join(f"{e['task_reward']:.0f}" for _, e in evals)
+        rows.append(f"| `{layout.path.name}` | {task} | {power} | {metrics[0][key]:.0f} / {metrics[-1][key]:.0f} |")
+    return "\n".join(rows) + "\n"
+
+
+def _window(evals: Sequence[tuple[int, dict[str, Any]]], lo: float, hi: float, agent: str) -> float:
+    xs = [e["power"][agent] for it, e in evals if lo < it <= hi]
+    return sum(xs) / len(xs) if xs else float("nan")
