@@ -32,6 +32,9 @@ class PPOConfig(Strict):
         None, gt=0, description="Learning rate at the end of the run (linear schedule over all phases); None = constant."
     )
     vf_coef: float = Field(0.5, ge=0, description="Value loss weight.")
+    target_kl: float | None = Field(
+        None, gt=0, description="Stop an update's epochs once the approximate KL passes 1.5× this (SB3); None = never."
+    )
 
 
 class NetworkConfig(Strict):
