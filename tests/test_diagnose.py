@@ -276,3 +276,74 @@ def test_diagnose_table_rebuilds_the_reports_pilot_rows_from_committed_runs(tmp_
     assert conv.exit_code == 0 and "| 0 / 0 |" in conv.stdout  # the collapsed baseline
     bad = runner.invoke(app, ["diagnose-table", str(tmp_path)])
     assert bad.exit_code == 2 and "diagnose.json" in bad.stderr
+
+
+# ---------------------------------------------------------------- the critic against Monte Carlo returns
+
+
+class ScaledValue:
+    def __init__(self, inner: ExactValue, scale: float) -> None:
+        self.inner, self.scale = inner, scale
+
+    def values(self, states: Sequence[Hashable]) -> np.ndarray:
+        return self.scale * self.inner.values(states)
+
+
+def _check_states(game: Game) -> tuple[list[Hashable], list[int]]:
+    from prcli.evaluate.diagnose import state_time
+
+    s0 = game.sample_initial(np.random.default_rng(0))
+    return [s0], [state_time(s0)]
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.5])
+def test_critic_check_of_a_perfect_and_a_shrunk_critic(game_file: Path, scale: float) -> None:
+    """Deterministic policies, so one rollout is exact: a perfect critic (γ = 1) sees every value difference
+    and its power is the Monte Carlo one; a critic at half scale sees half of each difference."""
+    from prcli.evaluate.critic_check import critic_check
+
+    game = load_game(str(game_file))
+    actors = {i: FixedActionActor(0, 2) for i in range(2)}  # both share
+    ev = ExactPower(game, ActorPolicy(game, actors, True), 1.0)
+    values = {i: ScaledValue(ExactValue(ev, i), scale) for i in range(2)}
+    states, times = _check_states(game)
+    res = critic_check(game, actors, values, states, times, gamma=1.0, rollouts=1).to_json()
+    assert set(res["agents"]) == {"player_0", "player_1"}
+    for agent in res["agents"].values():
+        # from start, j's solo leads to `apart` (worth 1) instead of `joint` (worth 3): a drop of 2
+        assert agent["drop_seen"] == pytest.approx(scale) and agent["drop_seen_all"] == pytest.approx(scale)
+        assert agent["level_ratio"] == pytest.approx(scale)
+        assert agent["power"]["mc_undiscounted"] == pytest.approx(2.0)
+        assert agent["power"]["mc_discounted"] == pytest.approx(2.0)  # γ = 1
+        assert agent["power"]["critic_exhaustive"] == pytest.approx(2.0 * scale)
+        assert agent["pick_share"] == pytest.approx(1.0) and agent["discount_share"] == pytest.approx(1.0)
+        assert agent["levels"]["on_policy"]["mc_discounted"] == pytest.approx(3.0)
+        assert agent["levels"]["worst_deviation"]["mc_discounted"] == pytest.approx(1.0)
+
+
+def test_critic_check_discounting(game_file: Path) -> None:
+    """With γ < 1 the discounted Monte Carlo power is the undiscounted one with later rewards weighted by γ."""
+    from prcli.evaluate.critic_check import critic_check
+
+    game = load_game(str(game_file))
+    actors = {i: FixedActionActor(0, 2) for i in range(2)}
+    ev = ExactPower(game, ActorPolicy(game, actors, True), 1.0)
+    values = {i: ExactValue(ev, i) for i in range(2)}
+    states, times = _check_states(game)
+    res = critic_check(game, actors, values, states, times, gamma=0.5, rollouts=1).to_json()
+    for agent in res["agents"].values():
+        assert agent["power"]["mc_undiscounted"] == pytest.approx(2.0)
+        assert agent["power"]["mc_discounted"] == pytest.approx(0.5 * 2.0)  # the one remaining step, weighted by γ
+        assert agent["discount_share"] == pytest.approx(0.5)
+
+
+def test_diagnose_cli_critic_rollouts(runs: dict[str, Path]) -> None:
+    res = _diagnose_cli(runs["prim"], "--critic-rollouts", "2")
+    assert set(res) == {"run", "lambda", "episode", "summary", "samples", "critic"}
+    crit = res["critic"]
+    assert crit["setup"]["rollouts"] == 2 and crit["value"] == "critic"
+    assert set(crit["agents"]) == {"player_0", "player_1"}
+    for agent in crit["agents"].values():
+        assert agent["states"] > 0 and agent["power"]["mc_undiscounted"] >= 0
+    bad = runner.invoke(app, ["diagnose", str(runs["prim"]), "--critic-rollouts", "-1"])
+    assert bad.exit_code == 2 and "--critic-rollouts" in bad.output

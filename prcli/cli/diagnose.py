@@ -20,6 +20,14 @@ def diagnose_cmd(
         int, typer.Option("--samples", help="Training-distribution states per source (visited; domain-randomised).")
     ] = 64,
     seed: Annotated[int, typer.Option(help="Seed of the sampled states (the episode is prcli eval's, seed 0).")] = 0,
+    critic_rollouts: Annotated[
+        int,
+        typer.Option(
+            "--critic-rollouts",
+            help="Also check the critic against this many Monte Carlo rollouts per one-step next state, on the "
+            "visited states (0 = skip; the 'critic' section of --json).",
+        ),
+    ] = 0,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Write the episode figure (PNG) here.")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing --out file whose content differs.")] = False,
@@ -32,7 +40,9 @@ def diagnose_cmd(
         raise PrcliError(f"--out writes a PNG figure; give a path ending in .png, got {str(out)!r}")
     if out is not None and out.is_dir():
         raise PrcliError(f"--out {str(out)!r} is a directory; give a .png file path")
-    diag = diagnose_run(run_dir, samples=samples, seed=seed)
+    if critic_rollouts < 0:
+        raise PrcliError(f"--critic-rollouts must be >= 0, got {critic_rollouts}")
+    diag = diagnose_run(run_dir, samples=samples, seed=seed, critic_rollouts=critic_rollouts)
     res = to_json(diag)
     wrote = None
     if out is not None:
@@ -120,6 +130,33 @@ def _print_tables(res: dict[str, Any]) -> None:
                 f"{_fmt(m['true_mean'])} / {_fmt(m['estimated_mean'])} / {_fmt(m['exhaustive_mean'])} (n={m['n']})",
             )
     console.print(t3)
+    if "critic" in res:
+        _print_critic(res["critic"])
+
+
+def _print_critic(crit: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    t = Table("agent", "n", "V / G_γ on-policy", "V / G_γ worst dev.", "Δ seen", "levels seen", "power: critic / MC_γ / MC",
+              title=f"the critic ({crit['value']}) against {crit['setup']['rollouts']} Monte Carlo rollouts per next state, "
+              "visited states")  # fmt: skip
+    for agent, a in crit["agents"].items():
+        lv, p = a["levels"], a["power"]
+        t.add_row(
+            agent,
+            str(a["states"]),
+            f"{_fmt(lv['on_policy']['critic'])} / {_fmt(lv['on_policy']['mc_discounted'])}",
+            f"{_fmt(lv['worst_deviation']['critic'])} / {_fmt(lv['worst_deviation']['mc_discounted'])}",
+            _fmt(a["drop_seen"]),
+            _fmt(a["level_ratio"]),
+            f"{_fmt(p['critic_exhaustive'])} / {_fmt(p['mc_discounted'])} / {_fmt(p['mc_undiscounted'])}",
+        )
+    t.caption = (
+        "Δ seen: Σ critic drop / Σ Monte Carlo (discounted) drop at each state's worst co-player deviation; "
+        "levels seen: the same for values about their mean; "
+        "power per step, exhaustive over the co-player's actions (plug-in, biased high)"
+    )
+    console.print(t)
 
 
 @boundary

@@ -70,6 +70,7 @@ class Diagnosis:
     episode: list[StepRow]
     samples: list[StepRow]
     setup: dict[str, Any] = field(default_factory=dict)
+    critic: dict[str, Any] | None = None  # :class:`prcli.evaluate.critic_check.CriticCheck` JSON, when asked for
 
 
 # ---------------------------------------------------------------- ground truth

@@ -9,12 +9,17 @@ from pathlib import Path
 
 import numpy as np
 
-from prcli.evaluate.diagnose import Diagnosis, diagnose
+from prcli.evaluate.critic_check import critic_check
+from prcli.evaluate.diagnose import Diagnosis, diagnose, training_states
 from prcli.train.rundir import load_run_actors, load_run_adversaries, load_run_values
 
 
-def diagnose_run(run_dir: Path, *, samples: int = 64, seed: int = 0) -> Diagnosis:
-    """:func:`diagnose` on a run directory: its policies, critics, adversaries, γ, aggregate and λ."""
+def diagnose_run(run_dir: Path, *, samples: int = 64, seed: int = 0, critic_rollouts: int = 0) -> Diagnosis:
+    """:func:`diagnose` on a run directory: its policies, critics, adversaries, γ, aggregate and λ.
+
+    ``critic_rollouts > 0`` adds :func:`prcli.evaluate.critic_check.critic_check` on ``samples`` states
+    visited by the stochastic policies (drawn with ``seed + 1``), with that many rollouts per next state.
+    """
     cfg, game, actors = load_run_actors(run_dir)
     values = load_run_values(run_dir, cfg, game, actors, np.random.default_rng(seed))
     adversaries = load_run_adversaries(run_dir, cfg, game, sorted(values))
@@ -32,4 +37,17 @@ def diagnose_run(run_dir: Path, *, samples: int = 64, seed: int = 0) -> Diagnosi
         lam=cfg.lam,
     )
     diag.setup |= {"method": cfg.method, "value": "rollout" if cfg.ablation.no_value_function else cfg.power_value}
+    if critic_rollouts:
+        drawn = [d for d in training_states(game, actors, max(samples, 1), np.random.default_rng(seed + 1)) if d[0] == "visited"]
+        check = critic_check(
+            game,
+            actors,
+            values,
+            [s for _, s, _ in drawn],
+            [t for _, _, t in drawn],
+            gamma=cfg.ppo.gamma,
+            rollouts=critic_rollouts,
+            seed=seed,
+        )
+        diag.critic = check.to_json() | {"value": diag.setup["value"]}
     return diag

@@ -159,6 +159,7 @@ def to_json(diag: Diagnosis) -> dict[str, Any]:
             "catastrophe_fraction": CATASTROPHE,
             "by_time_left": by_time_left(diag),
         },
+        **({"critic": diag.critic} if diag.critic is not None else {}),
     }
 
 
