@@ -92,6 +92,13 @@ class TrainConfig(Strict):
         description="V_i in PRIM's power estimate and the adversary reward: the ego's PPO critic (the paper) "
         "or a task-only value net (Definition 1).",
     )
+    task_value_lambda: float = Field(
+        0.0,
+        ge=0,
+        le=1,
+        description="power_value: task only: λ of the task-value net's TD(λ) targets (0 = TD(0), the first version; "
+        "0.95 = the PPO critic's GAE λ).",
+    )
     eval_every: int = Field(5, ge=1, description="Ground-truth evaluation every K iterations.")
     eval_episodes: int = Field(1, ge=1, description="Episodes per evaluation (exact on enumerable games).")
     shaping: float = Field(0.0, ge=0, description="Kitchens: initial weight of the training-only shaping reward (0 = off).")

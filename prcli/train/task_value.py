@@ -1,9 +1,11 @@
 """A task-only value network ``V_i^task`` (the ``power_value: task`` option of PRIM).
 
 Definition 1 measures power against the *task* continuation, while the paper's PRIM uses the ego's
-own PPO critic, which under PRIM learns the *regularised* return. This network is trained by TD(0)
-on the ego's task rewards from its own rollouts (one regression pass per rollout), so it estimates
-``V^task`` of the current joint policy and can stand in for the critic in PRIM and the adversaries.
+own PPO critic, which under PRIM learns the *regularised* return. This network is trained on the
+ego's task rewards from its own rollouts (one regression pass per rollout), with TD(λ) targets
+(``task_value_lambda``; 0 is TD(0), the first version; 0.95 matches the PPO critic's GAE λ), so it
+estimates ``V^task`` of the current joint policy and can stand in for the critic in PRIM and the
+adversaries.
 """
 
 from __future__ import annotations
@@ -57,35 +59,60 @@ class TaskValueNet:
         return float(loss.detach())
 
 
-class TaskValueTraining(BaseCallback):
-    """Collect ``(obs, task reward, next obs, terminated)`` from the ego's rollout and fit TD(0) targets."""
+def lambda_returns(
+    rewards: np.ndarray, next_values: np.ndarray, terminated: np.ndarray, done: np.ndarray, gamma: float, lam: float
+) -> np.ndarray:
+    """TD(λ) targets of a rollout, arrays ``(steps, n_envs)``; ``done``: the episode ended at this step.
 
-    def __init__(self, net: TaskValueNet) -> None:
+    ``G_t = r_t + γ [(1 − λ) V(s_{t+1}) + λ G_{t+1}]`` within an episode; ``r_t`` at a termination;
+    ``r_t + γ V(s_{t+1})`` at a truncation and at the rollout's last step. ``lam = 0`` is TD(0).
+    """
+    out = np.zeros_like(rewards, dtype=float)
+    boot = np.where(terminated, 0.0, next_values)
+    nxt = boot[-1]
+    for t in range(len(rewards) - 1, -1, -1):
+        cont = (~done[t]) & (t < len(rewards) - 1)
+        mixed = np.where(cont, (1 - lam) * boot[t] + lam * nxt, boot[t])
+        out[t] = rewards[t] + gamma * mixed
+        nxt = out[t]
+    return out
+
+
+class TaskValueTraining(BaseCallback):
+    """Collect ``(obs, task reward, next obs, terminated, done)`` from the ego's rollout and fit TD(λ) targets."""
+
+    def __init__(self, net: TaskValueNet, lam: float = 0.0) -> None:
         super().__init__()
-        self.net = net
+        self.net, self.lam = net, lam
         self._obs: list[np.ndarray] = []
         self._rew: list[np.ndarray] = []
         self._next: list[np.ndarray] = []
         self._term: list[np.ndarray] = []
+        self._done: list[np.ndarray] = []
 
     def _on_step(self) -> bool:
         infos, new_obs = self.locals["infos"], np.array(self.locals["new_obs"], copy=True)
-        term = np.zeros(len(infos), dtype=bool)
+        term, done = np.zeros(len(infos), dtype=bool), np.zeros(len(infos), dtype=bool)
         for k, info in enumerate(infos):
             if "terminal_observation" in info:
                 new_obs[k] = info["terminal_observation"]
                 term[k] = not info.get("TimeLimit.truncated", False)
+                done[k] = True
         self._obs.append(np.array(self.model._last_obs, copy=True))  # pre-step obs (SB3 updates it after callbacks)
         self._rew.append(np.array([i["task_reward"] for i in infos]))
         self._next.append(new_obs)
         self._term.append(term)
+        self._done.append(done)
         return True
 
     def _on_rollout_end(self) -> None:
         if not self._obs:
             return
+        steps, n_envs = len(self._obs), len(self._rew[0])
         obs, nxt = np.concatenate(self._obs), np.concatenate(self._next)
-        rew, term = np.concatenate(self._rew), np.concatenate(self._term)
-        targets = rew + self.net.gamma * (~term) * self.net.predict(nxt)
+        v_next = self.net.predict(nxt).reshape(steps, n_envs)
+        targets = lambda_returns(
+            np.stack(self._rew), v_next, np.stack(self._term), np.stack(self._done), self.net.gamma, self.lam
+        ).reshape(-1)
         self.logger.record("power/task_value_loss", self.net.fit(obs, targets))
-        self._obs, self._rew, self._next, self._term = [], [], [], []
+        self._obs, self._rew, self._next, self._term, self._done = [], [], [], [], []

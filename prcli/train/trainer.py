@@ -328,7 +328,7 @@ class AlternatingTrainer:
             for i in self.learners:
                 callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
                 if i in self.task_values:
-                    callbacks.append(TaskValueTraining(self.task_values[i]))
+                    callbacks.append(TaskValueTraining(self.task_values[i], cfg.task_value_lambda))
                 self.agents[i].learn(cfg.phase_steps, reset_num_timesteps=False, callback=callbacks)
                 stats = self.stats[i].take()
                 name = self.game.agents[i]
