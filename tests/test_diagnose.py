@@ -347,3 +347,19 @@ def test_diagnose_cli_critic_rollouts(runs: dict[str, Path]) -> None:
         assert agent["states"] > 0 and agent["power"]["mc_undiscounted"] >= 0
     bad = runner.invoke(app, ["diagnose", str(runs["prim"]), "--critic-rollouts", "-1"])
     assert bad.exit_code == 2 and "--critic-rollouts" in bad.output
+
+
+def test_diagnose_table_critic(runs: dict[str, Path], tmp_path: Path) -> None:
+    import shutil
+
+    run = tmp_path / "prim"
+    shutil.copytree(runs["prim"], run)
+    plain = runner.invoke(app, ["diagnose-table", "--critic", str(run)])
+    assert plain.exit_code == 2 and "--critic-rollouts" in plain.output  # no critic section yet
+    (run / "diagnose.json").write_text(json.dumps(_diagnose_cli(run, "--critic-rollouts", "2")))
+    table = runner.invoke(app, ["diagnose-table", "--critic", str(run)])
+    assert table.exit_code == 0, table.output
+    lines = [ln for ln in table.stdout.splitlines() if ln.startswith("| `prim`")]
+    assert len(lines) == 2 and all(ln.count("|") == 12 for ln in lines)
+    both = runner.invoke(app, ["diagnose-table", "--critic", "--convergence", str(run)])
+    assert both.exit_code == 2

@@ -165,8 +165,14 @@ def diagnose_table_cmd(
     convergence: Annotated[
         bool, typer.Option("--convergence", help="Instead: evaluations over training and late vs earlier power.")
     ] = False,
+    critic: Annotated[
+        bool, typer.Option("--critic", help="Instead: each critic against Monte Carlo returns (diagnose --critic-rollouts).")
+    ] = False,
 ) -> None:
-    """Markdown table over diagnosed runs (truth vs PRIM's estimate), or --convergence of training runs."""
-    from prcli.report.diagnosis import convergence_table, pilot_table
+    """Markdown table over diagnosed runs (truth vs PRIM's estimate), --critic checks, or --convergence of training runs."""
+    from prcli.report.diagnosis import convergence_table, critic_table, pilot_table
 
-    sys.stdout.write(convergence_table(run_dirs) if convergence else pilot_table(run_dirs))
+    if convergence and critic:
+        raise PrcliError("give at most one of --convergence and --critic")
+    table = convergence_table if convergence else critic_table if critic else pilot_table
+    sys.stdout.write(table(run_dirs))

@@ -221,6 +221,40 @@ def pilot_table(run_dirs: Sequence[Path]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def critic_table(run_dirs: Sequence[Path]) -> str:
+    """Markdown: per diagnosed run and ego, its critic against Monte Carlo returns (``diagnose.json``'s ``critic``).
+
+    Needs ``prcli diagnose RUN --critic-rollouts M --json > RUN/diagnose.json``; see
+    :mod:`prcli.evaluate.critic_check` for the columns.
+    """
+    rows = [
+        "| run | steps/chef | agent | V in the estimate | V / G_γ on-policy | V / G_γ at the worst deviation "
+        "| drop seen | levels seen | power per step: critic / MC_γ / MC | γ keeps | critic's pick keeps |",
+        "|" + "---|" * 11,
+    ]
+    for d in run_dirs:
+        layout = RunDir(Path(d))
+        ev, dj = _read(layout.eval), _read(layout.path / "diagnose.json")
+        if not ev or not dj or "critic" not in dj:
+            raise PrcliError(
+                f"{d}: needs eval.json and a diagnose.json with a critic section "
+                f"(prcli diagnose {d} --critic-rollouts 32 --json > {d}/diagnose.json)"
+            )
+        crit = dj["critic"]
+        for a, c in crit["agents"].items():
+            lv, p = c["levels"], c["power"]
+            steps = ev["training"]["env_steps"][a]
+            rows.append(
+                f"| `{layout.path.name}` | {steps / 1000:.0f}k | {a} | {crit.get('value', 'critic')} "
+                f"| {lv['on_policy']['critic']:.1f} / {lv['on_policy']['mc_discounted']:.1f} "
+                f"| {lv['worst_deviation']['critic']:.1f} / {lv['worst_deviation']['mc_discounted']:.1f} "
+                f"| {_fmt(c['drop_seen'])} | {_fmt(c['level_ratio'])} "
+                f"| {p['critic_exhaustive']:.1f} / {p['mc_discounted']:.1f} / {p['mc_undiscounted']:.1f} "
+                f"| {_fmt(c['discount_share'])} | {_fmt(c['pick_share'])} |"
+            )
+    return "\n".join(rows) + "\n"
+
+
 def convergence_table(run_dirs: Sequence[Path], fraction: float = 0.2) -> str:
     """Markdown: has each run stopped changing? Its evaluations, and power late against earlier.
 
