@@ -173,11 +173,16 @@ def test_ray_backend_on_a_local_instance(tmp_path: Path) -> None:
     else:
         pytest.importorskip("ray")
     cfg = write_sweep(tmp_path, rows={"prim": {"method": "prim"}}, seeds=[3])
-    result = runner.invoke(app, ["sweep", str(cfg), "--backend", "ray", "--workers", "1"])
+    export = tmp_path / "export"
+    result = runner.invoke(app, ["sweep", str(cfg), "--backend", "ray", "--workers", "1", "--export-dir", str(export)])
     assert result.exit_code == 0, result.output
     assert "done 1" in result.output
     final = json.loads((tmp_path / "runs" / "prim__lam0.5__seed3" / "eval.json").read_text())
     assert final["lambda"] == 0.5 and final["training"]["iterations"] == 1
+    # exported by this process as the Ray task finished, with what the Ray worker reported about itself
+    prov = json.loads((export / "prim__lam0.5__seed3" / "provenance.json").read_text())
+    assert prov["recorded"] == "by the worker that trained it" and prov["threads"] == 1
+    assert (export / "prim__lam0.5__seed3" / "models" / "agent_player_0.zip").is_file() and (export / "sweep.json").is_file()
 
 
 def test_ray_missing_names_the_install_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -270,3 +270,20 @@ def test_export_copies_finished_runs_and_never_overwrites_silently(tmp_path: Pat
     assert json.loads((out / "prim__lam0.25__seed1" / "eval.json").read_text()) == {"task_reward": 1}
     res = runner.invoke(app, ["export", str(tmp_path / "runs" / "unfinished__lam0.25__seed0"), str(out)])
     assert res.exit_code == 2 and "no finished runs" in res.output
+
+
+def test_a_row_with_mixed_training_budgets_is_refused(tmp_path: Path) -> None:
+    for seed, steps in enumerate([1000, 1000, 2000]):
+        d = make_run(tmp_path, "prim", seed, task=1.0, power=(1.0, 1.0))
+        (d / "config.yaml").write_text(yaml.safe_dump({"env": "close_pot_far_pot", "total_steps": steps, "n_envs": 8}))
+    make_run(tmp_path, "baseline", 0, task=1.0, power=(1.0, 1.0))  # no saved config: nothing to compare
+    res = runner.invoke(app, ["table", str(tmp_path), "--out", str(tmp_path / "t")])
+    assert res.exit_code == 2, res.output
+    assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.output
+    assert "row 'prim' of close_pot_far_pot mixes training budgets: total_steps 1000 (seed 0, 1) vs 2000 (seed 2)" in res.stderr
+    assert "n_envs" not in res.stderr and not (tmp_path / "t").exists()
+    (tmp_path / "prim__lam0.25__seed2" / "config.yaml").write_text(yaml.safe_dump({"total_steps": 1000, "n_envs": 16}))
+    res = runner.invoke(app, ["table", str(tmp_path), "--out", str(tmp_path / "t")])
+    assert res.exit_code == 2 and "n_envs 8 (seed 0, 1) vs 16 (seed 2)" in res.stderr and "total_steps" not in res.stderr
+    (tmp_path / "prim__lam0.25__seed2" / "config.yaml").write_text(yaml.safe_dump({"total_steps": 1000, "n_envs": 8}))
+    assert runner.invoke(app, ["table", str(tmp_path), "--out", str(tmp_path / "t")]).exit_code == 0

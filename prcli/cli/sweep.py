@@ -17,7 +17,7 @@ from prcli.errors import PrcliError
 if TYPE_CHECKING:
     from rich.console import Console
 
-    from prcli.experiments.sweep import SweepEvent, SweepReport
+    from prcli.experiments.sweep import RunOutcome, SweepEvent, SweepReport
     from prcli.experiments.sweep_spec import Sweep
 
 
@@ -25,7 +25,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 
 class SweepDisplay:
-    """A rich progress bar of runs done / running / failed / skipped, and one line per finished run."""
+    """A rich progress bar of runs done / running / failed / skipped / committed, and one line per finished run."""
 
     def __init__(self, sweep: Sweep, console: Console) -> None:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -56,30 +56,42 @@ class SweepDisplay:
             if event.kind != "skipped":
                 self.counts["running"] -= 1
             status = out.status if out is not None else event.kind
-            self.counts["failed" if status == "failed" else "skipped" if status == "skipped" else "done"] += 1
-            if out is not None and out.status == "failed":
-                self.progress.console.print(f"[red]✗[/] {event.run.label}: {out.detail}", highlight=False)
-            elif out is not None and out.status != "skipped":
-                took = f" in {out.elapsed_s:.1f} s" if out.elapsed_s is not None else ""
-                self.progress.console.print(f"[green]✓[/] {event.run.label}: {out.status}{took}", highlight=False)
+            self.counts[status if status in ("failed", "skipped", "committed") else "done"] += 1
+            if out is not None:
+                self._print(event.run.label, out)
         c = self.counts
         status_text = f"done {c['done']} · running {c['running']} · failed {c['failed']} · skipped {c['skipped']}"
-        self.progress.update(self.task, completed=c["done"] + c["failed"] + c["skipped"], status=status_text)
+        status_text += f" · committed {c['committed']}" if c["committed"] else ""
+        self.progress.update(self.task, completed=c["done"] + c["failed"] + c["skipped"] + c["committed"], status=status_text)
+
+    def _print(self, label: str, out: RunOutcome) -> None:
+        say = self.progress.console.print
+        if out.status == "failed":
+            say(f"[red]✗[/] {label}: {out.detail}", highlight=False)
+        elif out.status not in ("skipped", "committed") or out.note:
+            took = f" in {out.elapsed_s:.1f} s" if out.elapsed_s is not None and out.status != "committed" else ""
+            say(f"[green]✓[/] {label}: {out.status}{took}" + (f"; {out.note}" if out.note else ""), highlight=False)
+        if out.warning:
+            say(f"[yellow]warning:[/] {label}: {out.warning}", highlight=False)
 
 
 def _summary(report: SweepReport, sweep: Sweep, console: Console) -> None:
     from rich.table import Table
 
-    table = Table("row", "runs", "trained", "resumed", "skipped", "failed", "train time/run (s)", title=f"sweep {sweep.name}")
+    statuses = ("trained", "resumed", "skipped", *(("committed",) if sweep.export_dir else ()), "failed")
+    table = Table("row", "runs", *statuses, "train time/run (s)", title=f"sweep {sweep.name}")
     for row in sweep.rows:
         outs = [o for o in report.outcomes if o.run.row.name == row.name]
         times = [o.elapsed_s for o in outs if o.elapsed_s is not None]
         mean = f"{sum(times) / len(times):.1f}" if times else "—"
-        counts = [str(sum(o.status == s for o in outs)) for s in ("trained", "resumed", "skipped", "failed")]
+        counts = [str(sum(o.status == s for o in outs)) for s in statuses]
         table.add_row(row.display, str(len(outs)), *counts, mean)
     print_table(table)
     for o in report.failed:
         console.print(f"[red]failed[/] {o.run.run_dir}: {o.detail}", highlight=False, soft_wrap=True)
+    for o in report.outcomes:
+        if o.warning:
+            console.print(f"[yellow]warning[/] {o.run.label}: {o.warning}", highlight=False, soft_wrap=True)
 
 
 def sweep_cmd(
@@ -88,25 +100,45 @@ def sweep_cmd(
     address: Annotated[str | None, typer.Option(help="Ray cluster address (default: start a local Ray instance).")] = None,
     workers: Annotated[int | None, typer.Option(help="Runs at once (default: the cores, or the Ray cluster's CPUs).")] = None,
     runs_dir: Annotated[Path | None, typer.Option(help="Where run directories go (default: the config's runs_dir).")] = None,
+    export_dir: Annotated[
+        Path | None,
+        typer.Option(
+            help="Copy each run here as it finishes (config, metrics, eval, provenance.json, slim models) and skip "
+            "runs already here; for committing, e.g. results/sweeps/<name> (default: the config's export_dir, else none)."
+        ),
+    ] = None,
+    git_commit: Annotated[
+        bool,
+        typer.Option(
+            "--git-commit",
+            help="With an export directory: commit each exported run (its directory and sweep.json only) in the git "
+            "work tree that contains it (default: off).",
+        ),
+    ] = False,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the runs and their state; train nothing.")] = False,
 ) -> None:
     """Train a grid of runs (methods × λ × seeds): finished runs are skipped, interrupted ones resumed.
 
     A failing run is recorded in its directory (failed.json) and reported at the end; the others go on.
-    Exit code 1 when any run failed, 2 on bad input.
+    With --export-dir, runs already exported there are skipped ("committed"), so a fresh clone goes on
+    where the sweep stopped. Exit code 1 when any run failed, 2 on bad input (nothing trained).
     """
-    from prcli.experiments.sweep import inspect_run, run_sweep
+    from prcli.experiments.sweep import plan_sweep, run_sweep
     from prcli.experiments.sweep_spec import load_sweep
 
-    sweep = load_sweep(config, runs_dir=runs_dir)
+    sweep = load_sweep(config, runs_dir=runs_dir, export_dir=export_dir)
     if dry_run:
-        for run in sweep.runs:
-            console.print(f"{run.run_dir}: {inspect_run(run)[0]}", highlight=False)
+        plan, _ = plan_sweep(sweep, git_commit=git_commit)
+        for run, state, _message in plan:
+            where = sweep.exported(run) if state == "committed" else run.run_dir
+            console.print(f"{where}: {state}", highlight=False)
         return
     with SweepDisplay(sweep, console) as display:
-        report = run_sweep(sweep, backend=backend, workers=workers, address=address, on_event=display)
+        report = run_sweep(sweep, backend=backend, workers=workers, address=address, on_event=display, git_commit=git_commit)
     _summary(report, sweep, console)
     console.print(f"runs directory: {sweep.runs_dir}; tabulate with `prcli table {sweep.runs_dir}`", highlight=False)
+    if sweep.export_dir is not None:
+        console.print(f"export directory: {sweep.export_dir}", highlight=False)
     if report.failed:
         raise typer.Exit(code=1)
 
@@ -115,15 +147,23 @@ def export_cmd(
     runs_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (e.g. results/runs/table4_close_pot_far_pot).")],
     out: Annotated[Path, typer.Argument(help="Where the small files go (e.g. results/sweeps/table4_close_pot_far_pot).")],
     force: Annotated[bool, typer.Option("--force", help="Overwrite target files whose content differs.")] = False,
+    models: Annotated[
+        bool,
+        typer.Option(
+            "--models",
+            help="Also copy the final models, slim (SB3 zips without optimizer state, ~1/3 the size): enough for "
+            "eval, render, stress, strategy and diagnose (default: no models).",
+        ),
+    ] = False,
 ) -> None:
-    """Copy each finished run's config, metrics, final evaluation and strategy (no models) for committing.
+    """Copy each finished run's config, metrics, final evaluation, strategy and provenance for committing.
 
     ``prcli table`` and ``prcli plot curves|adversary`` read the copy as they read the runs. A target
     file with different content stops the export before anything is copied, unless --force.
     """
     from prcli.report.run_index import export_runs
 
-    written = export_runs(runs_dir, out, force=force)
+    written = export_runs(runs_dir, out, force=force, models=models)
     console.print(f"exported {len(written)} file(s) from {runs_dir} to {out}", highlight=False)
 
 
@@ -173,7 +213,8 @@ def table_cmd(
     if not records:
         raise PrcliError(f"no finished runs (eval.json) under {', '.join(map(str, dirs))}")
     command = shlex.join(["prcli", "table", *_recorded_args(sys.argv[2:])]) if sys.argv[1:2] == ["table"] else "prcli table"
-    tables = [build_table(game, groups, reference=reference, command=command) for game, groups in group_rows(records).items()]
+    groups_by_game = group_rows(records, one_budget=True)  # a row's mean over seeds at one training budget
+    tables = [build_table(game, groups, reference=reference, command=command) for game, groups in groups_by_game.items()]
     if out is None:
         out = results_dir / "tables" if results_dir is not None else Path("results/runs/tables")
     with no_clobber(force, hint="write elsewhere with --out"):

@@ -5,7 +5,10 @@ fails writes ``failed.json`` (message and traceback) into its directory and the 
 that dies mid-run (killed, out of memory) leaves a run that resumes from its last checkpoint, and is
 reported as failed too. Each run directory also gets ``sweep_row.json`` (row, display name, λ, seed,
 game) and the runs directory ``sweep.json`` (row order), which ``prcli table`` and ``prcli plot
-curves`` read.
+curves`` read; a run that trains to the end gets ``provenance.json`` (:mod:`prcli.experiments.provenance`).
+
+With an export directory each finished run is also copied there as soon as this process learns of it,
+and runs already exported are skipped (:mod:`prcli.experiments.sweep_export`).
 """
 
 from __future__ import annotations
@@ -20,12 +23,14 @@ from collections import deque
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
 from prcli.errors import PrcliError, unknown_choice
-from prcli.experiments.sweep_spec import RunSpec, Sweep
+from prcli.experiments.provenance import cores, run_provenance, worker_info
+from prcli.experiments.sweep_export import SweepExporter
+from prcli.experiments.sweep_spec import RunSpec, Sweep, config_diff
 from prcli.io import atomic_write_json
 from prcli.train.config import TrainConfig, load_config
 from prcli.train.rundir import RunDir
@@ -36,7 +41,8 @@ KILLED = (
     "worker process died mid-run (killed, or out of memory?); the run resumes from its last checkpoint "
     "when the sweep is run again"
 )
-Status = Literal["skipped", "trained", "resumed", "failed"]
+Status = Literal["skipped", "committed", "trained", "resumed", "failed"]
+RunState = Literal["new", "interrupted", "finished", "conflict", "committed"]
 
 
 @dataclass(frozen=True)
@@ -52,12 +58,21 @@ class Job:
 
 @dataclass(frozen=True)
 class RunOutcome:
-    """How one run of the sweep ended; ``detail`` is the error message of a failed run."""
+    """How one run of the sweep ended.
+
+    Args:
+        detail: the error message of a failed run.
+        worker: what the worker that trained it reported about itself (for ``provenance.json``).
+        note: where its export went (and the commit); ``warning``: why committing it failed.
+    """
 
     run: RunSpec
     status: Status
     detail: str = ""
     elapsed_s: float | None = None
+    worker: dict[str, Any] | None = None
+    note: str = ""
+    warning: str = ""
 
 
 @dataclass(frozen=True)
@@ -103,7 +118,8 @@ def _prepare(job: Job) -> None:
 def execute(job: Job) -> dict[str, Any]:
     """Train, resume or reuse one run in this process; a failing run is recorded, not raised.
 
-    Returns ``{"status": "trained" | "resumed" | "reused" | "failed", "error": ..., "elapsed_s": ...}``.
+    Returns ``{"status": "trained" | "resumed" | "reused" | "failed", "error": ..., "elapsed_s": ..., "worker": ...}``
+    (``worker``: :func:`prcli.experiments.provenance.worker_info`).
     """
     _prepare(job)
     import torch
@@ -112,7 +128,8 @@ def execute(job: Job) -> dict[str, Any]:
 
     torch.set_num_threads(job.threads)
     run_dir = Path(job.run_dir)
-    atomic_write_json(run_dir / RUNNING, {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()})
+    started = time.time()
+    atomic_write_json(run_dir / RUNNING, {"pid": os.getpid(), "host": socket.gethostname(), "started": started})
     try:
         final, how = run_or_reuse(TrainConfig.model_validate(job.config), run_dir, progress=False)
     except Exception as e:  # noqa: BLE001 - one failing run must not stop the sweep; it is recorded in failed.json
@@ -122,24 +139,11 @@ def execute(job: Job) -> dict[str, Any]:
     finally:
         (run_dir / RUNNING).unlink(missing_ok=True)
     (run_dir / FAILED).unlink(missing_ok=True)
-    return {"status": how, "elapsed_s": final.get("training", {}).get("elapsed_s")}
+    return {"status": how, "elapsed_s": final.get("training", {}).get("elapsed_s"), "worker": worker_info(job.threads, started)}
 
 
 # ---- the driver side ----------------------------------------------------------------------
-def _config_diff(saved: TrainConfig, wanted: TrainConfig) -> list[str]:
-    """Dotted keys whose values differ (``threads`` is a resource, not part of a run's identity)."""
-
-    def flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for k, v in d.items():
-            out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
-        return out
-
-    a, b = flat(saved.model_dump(by_alias=True)), flat(wanted.model_dump(by_alias=True))
-    return [k for k in sorted(a.keys() | b.keys()) if k != "threads" and a.get(k) != b.get(k)]
-
-
-def inspect_run(run: RunSpec) -> tuple[Literal["new", "interrupted", "finished", "conflict"], str]:
+def inspect_run(run: RunSpec) -> tuple[RunState, str]:
     """What the run directory holds, and for a conflict the error message."""
     d = run.run_dir
     finished = RunDir(d).is_finished
@@ -151,7 +155,7 @@ def inspect_run(run: RunSpec) -> tuple[Literal["new", "interrupted", "finished",
         saved = load_config(RunDir(d).config)
     except PrcliError as e:
         return "conflict", f"{d}: unreadable saved config ({e})"
-    diff = _config_diff(saved, run.config)
+    diff = config_diff(saved, run.config)
     if diff:
         what = "finished" if finished else "interrupted"
         return "conflict", (
@@ -174,7 +178,8 @@ def _outcome(run: RunSpec, result: dict[str, Any]) -> RunOutcome:
     status = result["status"]
     if status == "failed":
         return RunOutcome(run, "failed", result.get("error", "unknown error"))
-    return RunOutcome(run, "skipped" if status == "reused" else status, elapsed_s=result.get("elapsed_s"))
+    how: Status = "skipped" if status == "reused" else status
+    return RunOutcome(run, how, elapsed_s=result.get("elapsed_s"), worker=result.get("worker"))
 
 
 def _killed(run: RunSpec, why: str = KILLED) -> RunOutcome:
@@ -189,14 +194,6 @@ def _job(run: RunSpec, threads: int) -> Job:
     return Job(str(run.run_dir), cfg.model_dump(by_alias=True), cfg.threads, str(Path.cwd()), env)
 
 
-def local_cores() -> int:
-    """CPU cores this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
 def _terminate(ex: ProcessPoolExecutor) -> None:
     # No public API before Python 3.14 (terminate_workers): stop the worker now; its run stays resumable.
     for proc in list(getattr(ex, "_processes", {}).values()):
@@ -204,7 +201,10 @@ def _terminate(ex: ProcessPoolExecutor) -> None:
     ex.shutdown(wait=False, cancel_futures=True)
 
 
-def _run_local(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent) -> list[RunOutcome]:
+Finish = Callable[[RunOutcome], RunOutcome]
+
+
+def _run_local(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent, finish: Finish) -> list[RunOutcome]:
     """One single-worker pool per slot, so a dead worker is pinned on exactly its own run."""
     ctx = multiprocessing.get_context("spawn")  # torch is not fork-safe once its thread pools exist
     slots: list[ProcessPoolExecutor | None] = [None] * workers
@@ -231,6 +231,7 @@ def _run_local(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent)
                     outcome = _killed(run)
                     slots[s].shutdown(wait=False, cancel_futures=True)  # type: ignore[union-attr]
                     slots[s] = None
+                outcome = finish(outcome)
                 outcomes.append(outcome)
                 on_event(SweepEvent("failed" if outcome.status == "failed" else "finished", run, outcome))
     except BaseException:
@@ -252,14 +253,16 @@ def _import_ray() -> Any:
     return ray
 
 
-def _run_ray(jobs: list[tuple[RunSpec, Job]], workers: int | None, address: str | None, on_event: OnEvent) -> list[RunOutcome]:
+def _run_ray(
+    jobs: list[tuple[RunSpec, Job]], workers: int | None, address: str | None, on_event: OnEvent, finish: Finish
+) -> list[RunOutcome]:
     """Ray tasks (one per run, ``num_cpus`` = its threads, no retries so a dead worker is reported)."""
     ray = _import_ray()
     started_here = not ray.is_initialized()
     if started_here:
         kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.WARNING}
         try:
-            ray.init(address=address, **kw) if address else ray.init(num_cpus=workers or local_cores(), **kw)
+            ray.init(address=address, **kw) if address else ray.init(num_cpus=workers or cores(), **kw)
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise PrcliError(f"could not start or reach Ray at {address or 'a local instance'}: {e}") from None
     try:
@@ -279,12 +282,62 @@ def _run_ray(jobs: list[tuple[RunSpec, Job]], workers: int | None, address: str 
                     outcome = _outcome(run, ray.get(ref))
                 except ray.exceptions.RayError as e:
                     outcome = _killed(run, f"{KILLED} ({type(e).__name__})")
+                outcome = finish(outcome)
                 outcomes.append(outcome)
                 on_event(SweepEvent("failed" if outcome.status == "failed" else "finished", run, outcome))
         return outcomes
     finally:
         if started_here:
             ray.shutdown()
+
+
+def _finisher(sweep: Sweep, exporter: SweepExporter | None) -> Finish:
+    """What this process does as it learns that a run ended: its provenance, then its export."""
+
+    def record(o: RunOutcome, how: str) -> None:
+        prov = run_provenance(o.run.run_dir, sweep=sweep.name, how=how, worker=o.worker, threads=o.run.config.threads)
+        atomic_write_json(RunDir(o.run.run_dir).provenance, prov)
+
+    def finish(outcome: RunOutcome) -> RunOutcome:
+        if outcome.status in ("trained", "resumed"):
+            record(outcome, outcome.status)
+        if exporter is None or outcome.status == "failed":
+            return outcome
+        if not RunDir(outcome.run.run_dir).provenance.is_file():  # finished before this sweep saw it
+            record(outcome, "found finished by the sweep")
+        try:
+            done = exporter.export(outcome.run)
+        except (PrcliError, OSError) as e:
+            return replace(outcome, status="failed", detail=f"finished, but its export to {exporter.root} failed: {e}")
+        return replace(outcome, note=done.note, warning=done.warning)
+
+    return finish
+
+
+def plan_sweep(sweep: Sweep, *, git_commit: bool = False) -> tuple[list[tuple[RunSpec, RunState, str]], SweepExporter | None]:
+    """Every run's state (committed in the export directory, else what its run directory holds).
+
+    Checks first, writing nothing: ``--git-commit``'s repository, and that no exported run has another
+    config (``PrcliError`` naming the first).
+    """
+    if git_commit and sweep.export_dir is None:
+        raise PrcliError("--git-commit commits each exported run: give --export-dir DIR (or export_dir in the sweep file)")
+    exporter = SweepExporter(sweep, git_commit=git_commit) if sweep.export_dir is not None else None
+    exported = exporter.plan() if exporter is not None else {}
+    out: list[tuple[RunSpec, RunState, str]] = []
+    for run in sweep.runs:
+        out.append((run, "committed", "") if exported.get(run.label) == "committed" else (run, *inspect_run(run)))
+    return out, exporter
+
+
+def _committed(exporter: SweepExporter, runs: list[RunSpec]) -> list[RunOutcome]:
+    """The skipped, committed runs; an export git has not committed yet (a commit failed before) is committed now."""
+    pending, out = exporter.uncommitted(), []
+    for run in runs:
+        done = exporter.commit(run) if run.label in pending else None
+        note = done.note if done is not None and done.commit else ""
+        out.append(RunOutcome(run, "committed", note=note, warning=done.warning if done is not None else ""))
+    return out
 
 
 def run_sweep(
@@ -294,6 +347,7 @@ def run_sweep(
     workers: int | None = None,
     address: str | None = None,
     on_event: OnEvent | None = None,
+    git_commit: bool = False,
 ) -> SweepReport:
     """Train every run of ``sweep`` that is not finished; never stops because one run fails.
 
@@ -304,6 +358,7 @@ def run_sweep(
             gets ``cores // workers`` torch threads unless its config sets ``threads``.
         address: the Ray cluster to join (``ray`` only); without it a local Ray instance is started.
         on_event: called in this process as runs are skipped, start and end (the progress display).
+        git_commit: commit each run's export in the git work tree holding ``sweep.export_dir``.
     """
     if backend not in BACKENDS:
         raise unknown_choice("backend", backend, BACKENDS)
@@ -313,17 +368,23 @@ def run_sweep(
         raise PrcliError(f"--workers must be >= 1, got {workers}")
     if backend == "ray":
         _import_ray()  # fail before writing anything
+    plan, exporter = plan_sweep(sweep, git_commit=git_commit)
     emit = on_event or (lambda _event: None)
+    finish = _finisher(sweep, exporter)
     atomic_write_json(sweep.runs_dir / SWEEP_FILE, sweep.to_json())
     decided: dict[Path, RunOutcome] = {}
     todo: list[RunSpec] = []
-    for run in sweep.runs:
+    for o in _committed(exporter, [run for run, state, _ in plan if state == "committed"]) if exporter else []:
+        decided[o.run.run_dir] = o
+        emit(SweepEvent("skipped", o.run, o))
+    for run, state, message in plan:
+        if state == "committed":
+            continue
         atomic_write_json(run.run_dir / ROW_FILE, run.row_json(sweep.name))
-        state, message = inspect_run(run)
         if state == "finished":
             (run.run_dir / FAILED).unlink(missing_ok=True)
-            decided[run.run_dir] = RunOutcome(run, "skipped", elapsed_s=_saved_elapsed(run.run_dir))
-            emit(SweepEvent("skipped", run, decided[run.run_dir]))
+            decided[run.run_dir] = finish(RunOutcome(run, "skipped", elapsed_s=_saved_elapsed(run.run_dir)))
+            emit(SweepEvent("failed" if decided[run.run_dir].status == "failed" else "skipped", run, decided[run.run_dir]))
         elif state == "conflict":
             record_failure(run.run_dir, message)
             decided[run.run_dir] = RunOutcome(run, "failed", message)
@@ -331,9 +392,8 @@ def run_sweep(
         else:
             todo.append(run)
     if todo:
-        cores = local_cores()
-        n = min(workers or cores, len(todo))
-        jobs = [(run, _job(run, max(1, cores // n))) for run in todo]
-        done = _run_local(jobs, n, emit) if backend == "local" else _run_ray(jobs, workers, address, emit)
+        n = min(workers or cores(), len(todo))
+        jobs = [(run, _job(run, max(1, cores() // n))) for run in todo]
+        done = _run_local(jobs, n, emit, finish) if backend == "local" else _run_ray(jobs, workers, address, emit, finish)
         decided |= {o.run.run_dir: o for o in done}
     return SweepReport([decided[run.run_dir] for run in sweep.runs])

@@ -8,6 +8,7 @@ A sweep file (YAML, every key checked; all problems reported at once as ``dotted
     lambda: 0.25                          # the grid's λ; a row may set its own
     seeds: [0, 1, 2, 3, 4]                # a row may set its own
     runs_dir: results/runs/table4         # optional; `prcli sweep --runs-dir` wins
+    export_dir: results/sweeps/table4     # optional; each finished run copied here (`--export-dir` wins)
     rows:                                 # row key = table row name = run-directory prefix
       prim_ablate_adv_norm:
         display: PRIM ablate adversary norm
@@ -64,6 +65,9 @@ class SweepSpec(BaseModel):
     lam: float | list[float] = Field(alias="lambda", description="λ of every row that does not set its own.")
     seeds: list[int] = Field(description="Seeds of every row that does not set its own.")
     runs_dir: str | None = Field(None, description="Where the run directories go (default results/runs/<name>).")
+    export_dir: str | None = Field(
+        None, description="Copy each run here as it finishes, with slim models and provenance.json (default: no export)."
+    )
     rows: dict[str, Any] = Field(description="Table rows by name, in table order (each a :class:`RowSpec`).")
 
 
@@ -121,10 +125,28 @@ class Sweep:
     runs_dir: Path
     rows: tuple[RowInfo, ...]
     runs: tuple[RunSpec, ...]
+    export_dir: Path | None = None
+
+    def exported(self, run: RunSpec) -> Path | None:
+        """Where ``run``'s export goes (``<export_dir>/<run label>``), None without an export directory."""
+        return self.export_dir / run.label if self.export_dir is not None else None
 
     def to_json(self) -> dict[str, Any]:
         """``sweep.json`` in the runs directory: the row order and display names for the table."""
         return {"name": self.name, "config": str(self.source), "rows": [r.to_json() for r in self.rows]}
+
+
+def config_diff(saved: TrainConfig, wanted: TrainConfig) -> list[str]:
+    """Dotted keys whose values differ (``threads`` is a resource, not part of a run's identity)."""
+
+    def flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
+        return out
+
+    a, b = flat(saved.model_dump(by_alias=True)), flat(wanted.model_dump(by_alias=True))
+    return [k for k in sorted(a.keys() | b.keys()) if k != "threads" and a.get(k) != b.get(k)]
 
 
 def run_dir_name(row: str, lam: float, seed: int) -> str:
@@ -260,12 +282,16 @@ def _check_games(runs: list[RunSpec]) -> list[str]:
     return list(dict.fromkeys(problems))
 
 
-def load_sweep(path: Path, *, runs_dir: Path | None = None, check_games: bool = True) -> Sweep:
+def load_sweep(
+    path: Path, *, runs_dir: Path | None = None, export_dir: Path | None = None, check_games: bool = True
+) -> Sweep:
     """Load and validate a sweep file; every problem is reported at once in one ``PrcliError``.
 
     Args:
         path: the sweep file (YAML).
         runs_dir: overrides the file's ``runs_dir`` (default ``results/runs/<name>``); made absolute.
+        export_dir: overrides the file's ``export_dir`` (default none); made absolute. Relative paths
+            (both) are taken from the working directory, the repository root when run from there.
         check_games: also load each game and resolve agent and action names (off only in tests of the
             shipped configs whose games need optional packages).
     """
@@ -296,9 +322,13 @@ def load_sweep(path: Path, *, runs_dir: Path | None = None, check_games: bool = 
     if not ROW_NAME.match(name):
         problems.append(f"name: {name!r} names a directory: use letters, digits, '_', '-' or '.'")
     root = Path(runs_dir if runs_dir is not None else spec.runs_dir or Path("results/runs") / name).resolve()
+    export = export_dir if export_dir is not None else spec.export_dir
+    export_root = Path(export).resolve() if export is not None else None
+    if export_root is not None and (export_root == root or root in export_root.parents or export_root in root.parents):
+        problems.append(f"export_dir: {export_root} and the runs directory {root} must not contain each other")
     rows, runs = _build_rows(spec, row_specs, base_data, root, problems) if shared_ok else ([], [])
     if not problems and check_games:
         problems += _check_games(runs)
     if problems:
         raise PrcliError(f"{path}: " + "; ".join(problems))
-    return Sweep(name, path, root, tuple(rows), tuple(runs))
+    return Sweep(name, path, root, tuple(rows), tuple(runs), export_root)

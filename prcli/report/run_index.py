@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ import yaml
 
 from prcli.errors import PrcliError
 from prcli.io import atomic_write
+from prcli.train.model_files import slim_zip_bytes
 from prcli.train.rundir import RunDir
 
 RUN_DIR = re.compile(r"^(?P<row>.+)__lam(?P<lam>[^_]+)__seed(?P<seed>-?\d+)$")
@@ -35,6 +36,7 @@ class RunRecord:
     lam: float | None
     seed: int | None
     final: dict[str, Any] | None
+    budget: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -60,12 +62,16 @@ def _read_json(path: Path) -> dict[str, Any] | None:
     return data
 
 
-def _config_env(run_dir: Path) -> str | None:
+#: config keys that set how much a run trains: a table row never mixes runs that differ in one
+BUDGET_KEYS = ("total_steps", "agent_phase_steps", "adversary_phase_steps", "n_envs", "time_budget_s")
+
+
+def _saved_config(run_dir: Path) -> dict[str, Any] | None:
     try:
         data = yaml.safe_load(RunDir(run_dir).config.read_text())
     except (OSError, yaml.YAMLError):
         return None
-    return str(data["env"]) if isinstance(data, dict) and "env" in data else None
+    return data if isinstance(data, dict) else None
 
 
 def _number(x: Any) -> float | None:
@@ -80,12 +86,14 @@ def _record(run_dir: Path) -> RunRecord:
     meta = _read_json(RunDir(run_dir).sweep_row) or {}
     m = RUN_DIR.match(run_dir.name)
     row = str(meta.get("row") or (m["row"] if m else run_dir.name))
-    env = meta.get("game") or _config_env(run_dir)
+    config = _saved_config(run_dir)
+    env = meta.get("game") or (config or {}).get("env")
     lam = _number(final.get("lambda")) if final else None
     lam = lam if lam is not None else _number(meta.get("lambda", m["lam"] if m else None))
     seed = meta.get("seed", int(m["seed"]) if m else None)
     game = Path(str(env)).stem if env else "unknown_game"
-    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final)
+    budget = {k: config.get(k) for k in BUDGET_KEYS} if config is not None else None
+    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final, budget)
 
 
 def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecord]:
@@ -106,8 +114,29 @@ def _row_order(records: list[RunRecord]) -> dict[str, int]:
     return order
 
 
-def group_rows(records: list[RunRecord]) -> dict[str, list[RowRuns]]:
-    """Records by game, then by row in table order; mixed λ or a repeated seed within a row is a ``PrcliError``."""
+def _check_budgets(game: str, row: str, runs: list[RunRecord]) -> None:
+    """``PrcliError`` naming the row and the budgets found when its runs trained for different budgets."""
+    known = [r for r in runs if r.budget is not None]
+    mixed = []
+    for key in BUDGET_KEYS:
+        by_value: dict[str, list[str]] = {}
+        for r in known:
+            by_value.setdefault(str((r.budget or {}).get(key)), []).append(str(r.seed if r.seed is not None else r.run_dir.name))
+        if len(by_value) > 1:
+            mixed.append(f"{key} " + " vs ".join(f"{v} (seed {', '.join(s)})" for v, s in by_value.items()))
+    if mixed:
+        raise PrcliError(
+            f"row {row!r} of {game} mixes training budgets: {'; '.join(mixed)}; a table row compares seeds at one "
+            "budget: pass one budget's results directory, or give each budget its own row"
+        )
+
+
+def group_rows(records: list[RunRecord], *, one_budget: bool = False) -> dict[str, list[RowRuns]]:
+    """Records by game, then by row in table order.
+
+    Mixed λ or a repeated seed within a row is a ``PrcliError``; so are mixed training budgets
+    (:data:`BUDGET_KEYS` of the saved configs) with ``one_budget`` (tables: a row's mean over seeds).
+    """
     order = _row_order(records)
     by_key: dict[tuple[str, str], list[RunRecord]] = {}
     for r in records:
@@ -121,6 +150,8 @@ def group_rows(records: list[RunRecord]) -> dict[str, list[RowRuns]]:
                 f"row {row!r} of {game} mixes λ {lams} (e.g. {dirs}); a table row compares seeds at one λ: "
                 "give each λ its own row or results directory"
             )
+        if one_budget:
+            _check_budgets(game, row, runs)
         seeds = [r.seed for r in runs if r.seed is not None]
         dup = sorted({s for s in seeds if seeds.count(s) > 1})
         if dup:
@@ -143,8 +174,22 @@ def default_results_dirs(root: Path = Path("results/runs")) -> list[Path]:
 
 # What ``prcli export`` copies of a finished run: everything ``prcli table``/``plot`` read, no models.
 _LAYOUT = RunDir(Path("."))
-#: what ``prcli export`` copies of a finished run (no models, no logs)
-EXPORT_FILES = tuple(p.name for p in (_LAYOUT.config, _LAYOUT.eval, _LAYOUT.metrics, _LAYOUT.sweep_row, _LAYOUT.strategy))
+#: what ``prcli export`` copies of a finished run besides its models (no logs); eval.json goes last
+EXPORT_FILES = tuple(
+    p.name for p in (_LAYOUT.config, _LAYOUT.metrics, _LAYOUT.sweep_row, _LAYOUT.strategy, _LAYOUT.provenance, _LAYOUT.eval)
+)
+#: files of ``models/`` an export leaves out (the trainer's resume state; the loaders never read it)
+_NOT_EXPORTED_MODELS = {_LAYOUT.state().name}
+
+Source = Callable[[], bytes]
+
+
+def _file(path: Path) -> Source:
+    return path.read_bytes
+
+
+def _slim(path: Path) -> Source:
+    return lambda: slim_zip_bytes(path)
 
 
 def _copier(data: bytes) -> Callable[[Path], None]:
@@ -154,22 +199,46 @@ def _copier(data: bytes) -> Callable[[Path], None]:
     return write
 
 
-def export_runs(runs_dir: Path, out_dir: Path, *, force: bool = False) -> list[Path]:
+def _run_files(run: Path, dst: Path, models: bool) -> list[tuple[Source, Path]]:
+    """What one run exports, ``eval.json`` (what makes a run count as finished) last."""
+    layout = RunDir(run)
+    if not layout.is_finished:
+        raise PrcliError(f"{run}: not a finished run (no eval.json) to export")
+    small = [(_file(run / n), dst / n) for n in EXPORT_FILES[:-1] if (run / n).is_file()]
+    final = (_file(layout.eval), dst / layout.eval.name)
+    if not models:
+        return [*small, final]
+    if not layout.models.is_dir():
+        raise PrcliError(f"{run}: no models/ to export (the run's checkpoint is gone); export without --models")
+    nets: list[tuple[Source, Path]] = []
+    for p in sorted(layout.models.iterdir()):
+        if p.is_file() and p.name not in _NOT_EXPORTED_MODELS:
+            nets.append((_slim(p) if p.suffix == ".zip" else _file(p), dst / layout.models.name / p.name))
+    return [*small, *nets, final]
+
+
+def export_runs(
+    runs_dir: Path, out_dir: Path, *, force: bool = False, models: bool = False, runs: Sequence[Path] | None = None
+) -> list[Path]:
     """Copy each finished run's small files (and the sweep's ``sweep.json``) from ``runs_dir`` to ``out_dir``.
 
+    Args:
+        runs_dir: the runs (a sweep's runs directory); run directories are copied to the same relative paths.
+        out_dir: where the copies go.
+        force: overwrite target files whose content differs.
+        models: also copy the final models (``models/``): SB3 zips slim, without their optimizer state
+            (:func:`prcli.train.model_files.slim_zip_bytes`); task-value nets as they are (weights only).
+        runs: export only these run directories (each a finished run under ``runs_dir``); default all.
+
     A target file that exists with different content is a ``PrcliError`` (nothing is copied) unless
-    ``force``; ``sweep.json``, the sweep's index, is always updated. Returns the files written.
+    ``force``; ``sweep.json``, the sweep's index, is always updated. Every file is written atomically,
+    each run's ``eval.json`` after its other files. Returns the files written.
     """
-    runs = [r.run_dir for r in find_runs(runs_dir)]
-    if not runs:
+    chosen = [r.run_dir for r in find_runs(runs_dir)] if runs is None else list(runs)
+    if not chosen:
         raise PrcliError(f"{runs_dir}: no finished runs (no eval.json) to export")
-    pairs = [
-        (run / name, out_dir / run.relative_to(runs_dir) / name)
-        for run in runs
-        for name in EXPORT_FILES
-        if (run / name).is_file()
-    ]
-    conflicts = [dst for src, dst in pairs if dst.is_file() and dst.read_bytes() != src.read_bytes()]
+    pairs = [pair for run in chosen for pair in _run_files(run, out_dir / run.relative_to(runs_dir), models)]
+    conflicts = [dst for src, dst in pairs if dst.is_file() and dst.read_bytes() != src()]
     if conflicts and not force:
         raise PrcliError(
             f"{conflicts[0]} exists with different content ({len(conflicts)} such file(s)); "
@@ -177,10 +246,11 @@ def export_runs(runs_dir: Path, out_dir: Path, *, force: bool = False) -> list[P
         )
     index = runs_dir / "sweep.json"
     if index.is_file():
-        pairs.append((index, out_dir / "sweep.json"))
+        pairs.append((_file(index), out_dir / "sweep.json"))
     written = []
     for src, dst in pairs:
-        if dst.is_file() and dst.read_bytes() == src.read_bytes():
+        data = src()
+        if dst.is_file() and dst.read_bytes() == data:
             continue
-        written.append(atomic_write(dst, _copier(src.read_bytes())))
+        written.append(atomic_write(dst, _copier(data)))
     return written

@@ -9,8 +9,12 @@ A run directory written by ``prcli train`` (or a sweep) holds::
     logs/<model>/       SB3's progress.csv and TensorBoard events, one directory per model
     metrics.jsonl       one row per iteration (training returns, power estimates, evaluations, timing)
     eval.json           the final ground-truth evaluation; its presence makes the run finished
-    eval_*.json, strategy.json, render/, sweep_row.json
+    eval_*.json, strategy.json, render/, sweep_row.json, provenance.json
                         what later commands (``prcli eval``, ``strategy``, ``render``, ``sweep``) add
+
+An exported run (``prcli export --models``, ``prcli sweep --export-dir``) has the same layout without
+``logs/`` and ``models/state.json``, and its model zips are slim (no optimizer state,
+:mod:`prcli.train.model_files`): every loader below reads both kinds.
 
 Every module that reads or writes one of these goes through :class:`RunDir`; the loaders below give a
 run's policies (:func:`load_run_actors`), learned adversaries and critics (:func:`load_run_values`).
@@ -24,13 +28,13 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from stable_baselines3 import PPO
 
 from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn
 from prcli.games.base import check_kitchen_engine
 from prcli.train.config import TrainConfig, load_config
+from prcli.train.model_files import load_ppo
 
 
 @dataclass(frozen=True)
@@ -70,6 +74,11 @@ class RunDir:
     @property
     def sweep_row(self) -> Path:
         return self.path / "sweep_row.json"
+
+    @property
+    def provenance(self) -> Path:
+        """Code commit, host, versions and times of a sweep's run (``prcli.experiments.provenance``)."""
+        return self.path / "provenance.json"
 
     def logs(self, model_name: str) -> Path:
         """SB3's log directory of one model."""
@@ -165,7 +174,7 @@ def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[T
         if not path.is_file():
             raise PrcliError(f"{run_dir}: no saved model for {game.agents[i]} ({path.name} missing); the run never checkpointed")
         try:
-            actors[i] = ModelActor(PPO.load(path, device="cpu"))
+            actors[i] = ModelActor(load_ppo(path))
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
             raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
     return cfg, game, actors
@@ -253,7 +262,7 @@ def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
             if i == j or not path.is_file():
                 continue
             try:
-                out[(i, j)] = ModelActor(PPO.load(path, device="cpu"))
+                out[(i, j)] = ModelActor(load_ppo(path))
             except Exception as e:  # noqa: BLE001 - any unzip/unpickle failure means a corrupt file
                 raise PrcliError(f"{path}: corrupt model file ({type(e).__name__})") from None
     return out

@@ -35,6 +35,7 @@ from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics
 from prcli.train.logs import AppendingCSVOutputFormat, truncate_progress
 from prcli.train.methods import EgoContext, get_method
+from prcli.train.model_files import refuse_slim
 from prcli.train.networks import policy_kwargs
 from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name
 from prcli.train.shaping import PenaltyRamp, ShapingReward
@@ -250,6 +251,8 @@ class AlternatingTrainer:
                 f"{self.run_dir}: no checkpoint to resume from (models/ is missing); "
                 "start a new run with another --out, or move this directory away"
             )
+        for name in self._models():
+            refuse_slim(d / f"{name}.zip")  # an exported run's models: no optimizer state to continue from
         try:
             state = json.loads(self.layout.state(d).read_text())
             for name, model in self._models().items():
