@@ -22,9 +22,14 @@ OPTIMIZER_ENTRY = "policy.optimizer.pth"
 
 
 def is_slim(path: Path) -> bool:
-    """Whether the SB3 zip at ``path`` lacks its optimizer state (``zipfile.BadZipFile`` if it is no zip)."""
+    """Whether ``path`` is an SB3 zip without its optimizer state (``zipfile.BadZipFile`` if it is no zip).
+
+    Anything but an SB3 zip (its ``data`` and ``policy.pth``) is not slim: a truncated file can still
+    open as a zip, the torch archive of one of its entries, and its load then reports it corrupt.
+    """
     with zipfile.ZipFile(path) as z:
-        return OPTIMIZER_ENTRY not in z.namelist()
+        names = set(z.namelist())
+    return {"data", "policy.pth"} <= names and OPTIMIZER_ENTRY not in names
 
 
 def slim_zip_bytes(path: Path) -> bytes:
