@@ -203,6 +203,13 @@ def test_shipped_table_configs_load() -> None:
         assert {r.lam for r in sweep.rows} == {lam} and all(set(r.seeds) >= {0, 1, 2} for r in sweep.rows)
         assert [r.name for r in sweep.rows] == list(reference[game]["rows"])
         assert {run.game for run in sweep.runs} == {game} and sweep.runs[0].config.shaping > 0
+    for sweep in (t4, t5):  # the converged-budget procedure of issue 13, exported as each run finishes
+        cfg = sweep.runs[0].config
+        assert cfg.total_steps >= 1_000_000 and cfg.dr_prob > 0 and cfg.ppo.target_kl is not None
+        assert sweep.export_dir is not None and sweep.export_dir.name.endswith("_1200k")
+    for earlier in ("table4_close_pot_far_pot_242k", "table5_explosion_242k"):  # the committed earlier attempt
+        old = load_sweep(ROOT / "configs" / "earlier" / f"{earlier}.yaml", check_games=False)
+        assert old.name == earlier.rsplit("_", 1)[0] and old.runs[0].config.total_steps == 241_920
     vf = next(r for r in t4.runs if r.row.name == "prim_ablate_vf")
     assert vf.config.ablation.no_value_function and vf.config.time_budget_s is not None
     sbpr, oracle = (next(r for r in t5.runs if r.row.name == n) for n in ("sbpr", "sbpr_interact_oracle"))
