@@ -287,3 +287,31 @@ def test_a_row_with_mixed_training_budgets_is_refused(tmp_path: Path) -> None:
     assert res.exit_code == 2 and "n_envs 8 (seed 0, 1) vs 16 (seed 2)" in res.stderr and "total_steps" not in res.stderr
     (tmp_path / "prim__lam0.25__seed2" / "config.yaml").write_text(yaml.safe_dump({"total_steps": 1000, "n_envs": 8}))
     assert runner.invoke(app, ["table", str(tmp_path), "--out", str(tmp_path / "t")]).exit_code == 0
+
+
+def _stochastic(lo: tuple[float, float], hi: tuple[float, float], task: float) -> dict[str, Any]:
+    def per(vals: tuple[float, float], ci: float = 5.0) -> dict[str, Any]:
+        return {a: {"mean": v, "ci95": ci} for a, v in zip(AGENTS, vals, strict=True)}
+
+    return {"stochastic": {"episodes": 5, "samples": 16, "task_reward": per((task, task)),
+                           "power_plugin": per(hi), "power_crossfit": per(lo)}}  # fmt: skip
+
+
+def test_stochastic_ground_truth_section(tmp_path: Path) -> None:
+    """Rows whose runs have eval_stochastic.json get the stochastic bracket, averaged over those seeds only."""
+    runs = tmp_path / "runs"
+    three_seeds(runs, "prim", [100, 120, 140], [10, 20, 30])
+    three_seeds(runs, "baseline", [140, 140, 140], [50, 60, 70])
+    (runs / "prim__lam0.25__seed0" / "eval_stochastic.json").write_text(json.dumps(_stochastic((4, 8), (6, 10), 90)))
+    (runs / "prim__lam0.25__seed2" / "eval_stochastic.json").write_text(json.dumps(_stochastic((8, 12), (10, 20), 130)))
+    result = runner.invoke(app, ["table", str(runs), "--format", "md", "--out", str(tmp_path / "t")])
+    assert result.exit_code == 0, result.output
+    md = (tmp_path / "t" / "close_pot_far_pot.md").read_text()
+    section = md.split("stochastic policies (Definition 1 in expectation)")[1]
+    prim = next(line for line in section.splitlines() if line.startswith("| prim"))
+    assert prim.split(" | ")[1:5] == ["2 of 3", "110.0 ± 20.0", "6–8 ± 5", "10–15 ± 5"]
+    assert "| 16 × 5 |" in prim and "| baseline" not in section
+    (runs / "baseline__lam0.25__seed1" / "eval_stochastic.json").write_text(json.dumps({"stochastic": {"episodes": 5}}))
+    bad = runner.invoke(app, ["table", str(runs), "--format", "md", "--out", str(tmp_path / "t2")])
+    assert bad.exit_code == 2 and "eval_stochastic.json lacks" in bad.output
+    assert not (tmp_path / "t2").exists()

@@ -37,6 +37,7 @@ class RunRecord:
     seed: int | None
     final: dict[str, Any] | None
     budget: dict[str, Any] | None = None
+    stochastic: dict[str, Any] | None = None  # eval_stochastic.json's bracketing estimate (prcli eval --stochastic --samples M)
 
 
 @dataclass(frozen=True)
@@ -93,7 +94,8 @@ def _record(run_dir: Path) -> RunRecord:
     seed = meta.get("seed", int(m["seed"]) if m else None)
     game = Path(str(env)).stem if env else "unknown_game"
     budget = {k: config.get(k) for k in BUDGET_KEYS} if config is not None else None
-    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final, budget)
+    stochastic = (_read_json(RunDir(run_dir).eval_variant(None, True)) or {}).get("stochastic")
+    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final, budget, stochastic)
 
 
 def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecord]:

@@ -79,6 +79,24 @@ class TableRow:
     pr_objective: tuple[Stat, ...]
     elapsed_s: Stat | None
     env_steps: Stat | None
+    stochastic: StochasticCells | None = None
+
+
+@dataclass(frozen=True)
+class StochasticCells:
+    """The row's stochastic-policy ground truth over the seeds that have one (``eval_stochastic.json``).
+
+    Per agent, the means over seeds of the cross-fitted (biased low) and plug-in (biased high) power:
+    the two bracket Definition 1's expectation; ``ci95`` is the mean of the seeds' plug-in half-widths.
+    """
+
+    seeds: int
+    task: Stat
+    power_low: tuple[float, ...]
+    power_high: tuple[float, ...]
+    ci95: tuple[float, ...]
+    samples: tuple[int, ...]
+    episodes: tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -110,6 +128,26 @@ def _stat_or_none(values: list[float]) -> Stat | None:
     return Stat.of(good) if good else None
 
 
+def _stochastic_cells(group: RowRuns, agents: tuple[str, ...]) -> StochasticCells | None:
+    found = [r.stochastic for r in group.runs if r.final is not None and r.stochastic]
+    if not found:
+        return None
+    try:
+        return StochasticCells(
+            len(found),
+            Stat.of([float(np.mean([st["task_reward"][a]["mean"] for a in agents])) for st in found]),
+            tuple(float(np.mean([st["power_crossfit"][a]["mean"] for st in found])) for a in agents),
+            tuple(float(np.mean([st["power_plugin"][a]["mean"] for st in found])) for a in agents),
+            tuple(float(np.mean([st["power_plugin"][a]["ci95"] for st in found])) for a in agents),
+            tuple(sorted({int(st["samples"]) for st in found})),
+            tuple(sorted({int(st["episodes"]) for st in found})),
+        )
+    except (KeyError, TypeError) as e:
+        raise PrcliError(
+            f"row {group.row!r}: an eval_stochastic.json lacks {e} (rerun prcli eval RUN --stochastic --samples M)"
+        ) from None
+
+
 def _table_row(group: RowRuns, agents: tuple[str, ...]) -> TableRow:
     finals = [r.final for r in group.runs if r.final is not None]
     try:
@@ -130,6 +168,7 @@ def _table_row(group: RowRuns, agents: tuple[str, ...]) -> TableRow:
         pr,
         _stat_or_none([float(t.get("elapsed_s", float("nan"))) for t in training]),
         _stat_or_none(steps),
+        _stochastic_cells(group, agents),
     )
 
 
@@ -208,6 +247,7 @@ def to_markdown(t: ResultsTable, decimals: int = 1) -> str:
     for r in t.rows:
         cells = [r.display, str(r.seeds), *_cells(t, r, decimals), _pm(r.elapsed_s, 1), _fmt_steps(r.env_steps)]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += _stochastic_markdown(t)
     if t.reference is not None:
         ref = t.reference
         lines += [
@@ -223,6 +263,32 @@ def to_markdown(t: ResultsTable, decimals: int = 1) -> str:
             trials, cells = _ref_cells(t, r.row, decimals)
             lines.append("| " + " | ".join([r.display, trials, *cells]) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _stochastic_markdown(t: ResultsTable) -> list[str]:
+    """The stochastic policies' ground truth, for the rows whose runs have ``eval_stochastic.json``."""
+    rows = [r for r in t.rows if r.stochastic is not None]
+    if not rows:
+        return []
+    head = ["Name", "Seeds", "Task reward", *(f"Power {a}" for a in t.agents), "Rollouts × episodes"]
+    out = [
+        "",
+        "## The same teams with their stochastic policies (Definition 1 in expectation)",
+        "",
+        "The table above determinises the policies, as the paper does. Here `prcli eval RUN --stochastic --samples M`",
+        "(`eval_stochastic.json`): per agent, cross-fitted–plug-in power (biased low–high: they bracket the expectation),",
+        "means over the seeds that have it, ± the mean 95% half-width of the plug-in estimate.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for r in rows:
+        st = r.stochastic
+        assert st is not None
+        power = [f"{lo:,.0f}–{hi:,.0f} ± {ci:,.0f}" for lo, hi, ci in zip(st.power_low, st.power_high, st.ci95, strict=True)]
+        runs = f"{'/'.join(map(str, st.samples))} × {'/'.join(map(str, st.episodes))}"
+        out.append("| " + " | ".join([r.display, f"{st.seeds} of {r.seeds}", _pm(st.task, 1), *power, runs]) + " |")
+    return out
 
 
 def _tex(s: str) -> str:
