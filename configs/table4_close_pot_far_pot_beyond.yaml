@@ -1,0 +1,30 @@
+# Beyond the paper's Table 4 (issue 13): PRIM with the task-only value net in its power estimate, at the
+# tables' procedure and budget (configs/table4_close_pot_far_pot.yaml). The critic check (`prcli diagnose
+# --critic-rollouts`, results/REPORT.md "The critic against Monte Carlo returns") found that PRIM's own
+# critic learns the regularised return and sees a third or less of the value a deviation destroys, and
+# that the task value net on TD(0.95) targets roughly doubles the estimate on the training distribution
+# (484k pilots, configs/pilots/estimate_fix.yaml). Whether that lowers the ground-truth power is what
+# this row measures, beside Table 4's PRIM row (same seeds).
+#   git worktree add --detach ../snap HEAD && cd ../snap
+#   PYTHONPATH=. prcli sweep configs/table4_close_pot_far_pot_beyond.yaml --export-dir ../main/results/sweeps/table4_close_pot_far_pot_1200k_beyond --git-commit
+#   prcli table results/sweeps/table4_close_pot_far_pot_1200k_beyond
+name: table4_close_pot_far_pot_1200k_beyond
+export_dir: results/sweeps/table4_close_pot_far_pot_1200k_beyond
+base: configs/close_pot_far_pot.yaml
+lambda: 0.25
+seeds: [0, 1, 2, 3, 4]
+overrides:
+  threads: 1
+  total_steps: 1_209_600
+  eval_every: 4
+  dr_prob: 0.5
+  dr_prob_final: 0.1
+  ppo:
+    target_kl: 0.02
+    ent_coef_final: 0.005
+rows:
+  prim_taskv:
+    display: PRIM + task-only value TD(0.95)
+    method: prim
+    power_value: task
+    task_value_lambda: 0.95
