@@ -282,3 +282,18 @@ def test_dry_run_lists_runs_and_trains_nothing(tmp_path: Path) -> None:
     result = runner.invoke(app, ["sweep", str(write_sweep(tmp_path)), "--dry-run"])
     assert result.exit_code == 0, result.output
     assert result.output.count(": new") == 4 and not (tmp_path / "runs").exists()
+
+
+def test_rows_option_trains_only_those_rows_and_keeps_the_index(tmp_path: Path) -> None:
+    path = write_sweep(tmp_path)
+    listed = runner.invoke(app, ["sweep", str(path), "--rows", "prim", "--dry-run"])
+    assert listed.exit_code == 0, listed.output
+    assert listed.output.count(": new") == 2 and "baseline__" not in listed.output
+    result = runner.invoke(app, ["sweep", str(path), "--rows", "prim", "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    runs = tmp_path / "runs"
+    assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["prim__lam0.5__seed0", "prim__lam0.5__seed1"]
+    index = json.loads((runs / "sweep.json").read_text())
+    assert [r["name"] for r in index["rows"]] == ["baseline", "prim"]  # the whole grid, for the table's row order
+    bad = runner.invoke(app, ["sweep", str(path), "--rows", "prim,nope"])
+    assert bad.exit_code == 2 and "unknown row(s) 'nope'" in bad.output and "baseline, prim" in bad.output

@@ -115,6 +115,13 @@ def sweep_cmd(
             "work tree that contains it (default: off).",
         ),
     ] = False,
+    rows: Annotated[
+        str | None,
+        typer.Option(
+            help="Only these rows of the grid, comma-separated (e.g. baseline,sbpr,prim to finish the main rows "
+            "first); the sweep's index still lists every row (default: all rows)."
+        ),
+    ] = None,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the runs and their state; train nothing.")] = False,
 ) -> None:
     """Train a grid of runs (methods × λ × seeds): finished runs are skipped, interrupted ones resumed.
@@ -127,6 +134,8 @@ def sweep_cmd(
     from prcli.experiments.sweep_spec import load_sweep
 
     sweep = load_sweep(config, runs_dir=runs_dir, export_dir=export_dir)
+    if rows is not None:
+        sweep = _only_rows(sweep, rows)
     if dry_run:
         plan, _ = plan_sweep(sweep, git_commit=git_commit)
         for run, state, _message in plan:
@@ -141,6 +150,19 @@ def sweep_cmd(
         console.print(f"export directory: {sweep.export_dir}", highlight=False)
     if report.failed:
         raise typer.Exit(code=1)
+
+
+def _only_rows(sweep: Sweep, rows: str) -> Sweep:
+    """The sweep with only the runs of ``rows`` (comma-separated names); an unknown name is a ``PrcliError``."""
+    import dataclasses
+
+    wanted = [r.strip() for r in rows.split(",") if r.strip()]
+    known = [r.name for r in sweep.rows]
+    unknown = [r for r in wanted if r not in known]
+    if unknown or not wanted:
+        names = ", ".join(map(repr, unknown)) or "(none given)"
+        raise PrcliError(f"--rows: unknown row(s) {names}; {sweep.name} has {', '.join(known)}")
+    return dataclasses.replace(sweep, runs=tuple(r for r in sweep.runs if r.row.name in wanted))
 
 
 def export_cmd(
