@@ -221,7 +221,8 @@ def test_a_run_finished_but_not_exported_is_exported_and_a_failed_commit_is_a_wa
     result = runner.invoke(app, args)  # committed runs whose commit failed before are committed now
     assert result.exit_code == 0, result.output
     assert "committed 2" in result.output and "warning" not in result.output
-    assert [s.split(" finished")[0] for s in git(repo, "log", "--format=%s", "-2").splitlines()] == [
+    subjects = git(repo, "log", "--format=%s", "-2").splitlines()
+    assert [s.split(" catch-up commit of its export (finished earlier: ")[0] for s in subjects] == [
         f"sweep tiny: {label}" for label in reversed(LABELS)
     ]
     assert git(repo, "status", "--porcelain").strip() == f"?? sweeps/tiny/{LABELS[0]}/eval_deterministic.json"

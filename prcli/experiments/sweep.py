@@ -334,7 +334,7 @@ def _committed(exporter: SweepExporter, runs: list[RunSpec]) -> list[RunOutcome]
     """The skipped, committed runs; an export git has not committed yet (a commit failed before) is committed now."""
     pending, out = exporter.uncommitted(), []
     for run in runs:
-        done = exporter.commit(run) if run.label in pending else None
+        done = exporter.commit(run, catch_up=True) if run.label in pending else None
         note = done.note if done is not None and done.commit else ""
         out.append(RunOutcome(run, "committed", note=note, warning=done.warning if done is not None else ""))
     return out

@@ -46,14 +46,20 @@ def _steps(final: dict[str, Any]) -> str:
     return "/".join(f"{v:,}" for v in values) + " steps/agent" if values else "steps unknown"
 
 
-def commit_message(sweep: str, run_dir: Path) -> str:
-    """``sweep <name>: <run> finished (<steps> steps/agent, <minutes> min)``, from the run's ``eval.json``."""
+def commit_message(sweep: str, run_dir: Path, *, catch_up: bool = False) -> str:
+    """``sweep <name>: <run> finished (<steps> steps/agent, <minutes> min)``, from the run's ``eval.json``.
+
+    ``catch_up``: a committed run whose export had files git had not committed (a commit that failed, or
+    a file written into the export later); the subject says so instead of "finished".
+    """
     try:
         final = json.loads(RunDir(run_dir).eval.read_text())
     except (OSError, ValueError):
         final = {}
     elapsed = (final.get("training") or {}).get("elapsed_s")
     took = "" if not isinstance(elapsed, int | float) else f", {elapsed / 60:.1f} min" if elapsed >= 60 else f", {elapsed:.1f} s"
+    if catch_up:
+        return f"sweep {sweep}: {run_dir.name} catch-up commit of its export (finished earlier: {_steps(final)}{took})"
     return f"sweep {sweep}: {run_dir.name} finished ({_steps(final)}{took})"
 
 
@@ -118,13 +124,17 @@ class SweepExporter:
         paths = [d.path / n for n in EXPORT_FILES] + [d.models, self.root / "sweep.json"]
         return [p for p in paths if p.exists()]
 
-    def commit(self, run: RunSpec) -> Exported:
-        """Commit ``run``'s export and ``sweep.json`` (with ``--git-commit``; a no-op when nothing changed)."""
+    def commit(self, run: RunSpec, *, catch_up: bool = False) -> Exported:
+        """Commit ``run``'s export and ``sweep.json`` (with ``--git-commit``; a no-op when nothing changed).
+
+        ``catch_up``: the run was committed before and only files left uncommitted are being committed now.
+        """
         path = self.target(run)
         if self.git is None:
             return Exported(path)
+        message = commit_message(self.sweep.name, path, catch_up=catch_up)
         try:
-            return Exported(path, self.git.commit(self._exported_paths(run), commit_message(self.sweep.name, path)))
+            return Exported(path, self.git.commit(self._exported_paths(run), message))
         except PrcliError as e:
             return Exported(path, warning=f"{e} (the export stays in {path})")
 
