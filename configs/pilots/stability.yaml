@@ -10,7 +10,7 @@
 # the run, as the prim_dr pilot of configs/pilots/diagnosis.yaml), since that is the procedure Tables 4-5
 # are to be rerun with: this pilot is the tables' set-up at the candidate budget.
 #   prcli sweep configs/pilots/stability.yaml --workers 2
-#   prcli diagnose-table --convergence results/pilots/stability/*/
+#   prcli diagnose-table --convergence results/sweeps/stability/*/
 base: configs/close_pot_far_pot.yaml
 lambda: 0.25
 seeds: [0, 1]
