@@ -42,35 +42,9 @@ from typing import Any
 import numpy as np
 
 from prcli.errors import PrcliError
-from prcli.evaluate.rollout import joint_actions_for
+from prcli.evaluate.rollout import discounted_returns, joint_actions_for
 from prcli.games.actors import Actor, ValueFn
 from prcli.games.base import Game
-
-
-def discounted_returns(
-    game: Game,
-    actors: Mapping[int, Actor],
-    states: Sequence[Hashable],
-    rng: np.random.Generator,
-    gamma: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """One sampled continuation per start state, in lock-step: ``(undiscounted, discounted)`` returns, each ``(n, N)``."""
-    current = list(states)
-    total, disc = np.zeros((len(states), game.num_agents)), np.zeros((len(states), game.num_agents))
-    live = [k for k, s in enumerate(current) if not game.is_terminal(s)]
-    weight = 1.0
-    for _ in range(game.horizon):
-        if not live:
-            break
-        sub = [current[k] for k in live]
-        nxt, rew = game.step_batch(sub, joint_actions_for(game, sub, actors, rng, False), rng)
-        total[live] += rew
-        disc[live] += weight * rew
-        weight *= gamma
-        for k, s2 in zip(live, nxt, strict=True):
-            current[k] = s2
-        live = [k for k in live if not game.is_terminal(current[k])]
-    return total, disc
 
 
 @dataclass
@@ -218,7 +192,7 @@ def critic_check(
     for s in [*nxt_on, *(s for j in dev for nxt, _ in dev[j] for s in nxt)]:
         index.setdefault(s, len(index))
     uniq = list(index)
-    g, gd = discounted_returns(game, actors, uniq * rollouts, rng, gamma)
+    g, gd = discounted_returns(game, actors, uniq * rollouts, rng, False, gamma)
     g = g.reshape(rollouts, len(uniq), big_n).mean(axis=0)
     gd = gd.reshape(rollouts, len(uniq), big_n).mean(axis=0)
     t_left = np.array([game.horizon - t for t in times])

@@ -154,20 +154,35 @@ def rollout_power(
 def sampled_returns(
     game: Game, actors: Mapping[int, Actor], states: Sequence[Hashable], rng: np.random.Generator, deterministic: bool
 ) -> np.ndarray:
-    """One sampled undiscounted return-to-go per start state, ``(n, N)``, all rolled out in lock-step.
+    """One sampled undiscounted return-to-go per start state, ``(n, N)``, all rolled out in lock-step."""
+    return discounted_returns(game, actors, states, rng, deterministic, 1.0)[0]
+
+
+def discounted_returns(
+    game: Game,
+    actors: Mapping[int, Actor],
+    states: Sequence[Hashable],
+    rng: np.random.Generator,
+    deterministic: bool,
+    gamma: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One sampled continuation per start state, in lock-step: ``(undiscounted, γ-discounted)`` returns, each ``(n, N)``.
 
     Each step is one batched forward per agent over the rollouts still running.
     """
     current = list(states)
-    total = np.zeros((len(states), game.num_agents))
+    total, disc = np.zeros((len(states), game.num_agents)), np.zeros((len(states), game.num_agents))
     live = [k for k, s in enumerate(current) if not game.is_terminal(s)]
+    weight = 1.0
     for _ in range(game.horizon):
         if not live:
             break
         sub = [current[k] for k in live]
         nxt, rew = game.step_batch(sub, joint_actions_for(game, sub, actors, rng, deterministic), rng)
         total[live] += rew
+        disc[live] += weight * rew
+        weight *= gamma
         for k, s2 in zip(live, nxt, strict=True):
             current[k] = s2
         live = [k for k in live if not game.is_terminal(current[k])]
-    return total
+    return total, disc
