@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.experiments.git import GitTarget
+from prcli.experiments.git import GitTarget, code_version
 from prcli.experiments.sweep_spec import load_sweep
 from prcli.train.model_files import OPTIMIZER_ENTRY, is_slim
 from prcli.train.rundir import load_run_actors
@@ -119,6 +119,7 @@ def test_each_run_is_exported_with_provenance_and_slim_models_and_committed_alon
         prov = json.loads(got["provenance.json"])
         assert PROVENANCE_KEYS <= set(prov) and prov["run"] == label and prov["how"] == "trained"
         assert prov["code"]["commit"] == git(ROOT, "rev-parse", "HEAD").strip() and isinstance(prov["code"]["dirty"], bool)
+        assert prov["code"]["checkout"] in ("primary", "linked worktree") and "repo" not in prov["code"]
         assert prov["started_utc"] <= prov["finished_utc"] and prov["started_utc"].endswith("Z")
         assert prov["threads"] == 1 and prov["cores"] >= 1
         assert set(prov["versions"]) == {"python", "torch", "stable_baselines3", "prcli"}
@@ -311,3 +312,16 @@ def test_export_models_copies_task_value_nets_leaves_the_resume_state_and_writes
     (run / "eval.json").unlink()
     with pytest.raises(PrcliError, match="not a finished run"):
         export_runs(clone["root"] / "runs", out, models=True, runs=[run])
+
+
+def test_code_version_names_the_commit_and_checkout_kind_but_no_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    git_env(monkeypatch, tmp_path)
+    repo = make_repo(tmp_path / "repo")
+    head = git(repo, "rev-parse", "HEAD").strip()
+    assert code_version(repo) == {"commit": head, "dirty": False, "checkout": "primary"}
+    git(repo, "worktree", "add", "-q", "--detach", str(tmp_path / "snap"), "HEAD")
+    assert code_version(tmp_path / "snap") == {"commit": head, "dirty": False, "checkout": "linked worktree"}
+    (repo / "README.md").write_text("edited\n")
+    (repo / "results").mkdir()
+    assert code_version(repo)["dirty"] is True and code_version(tmp_path / "snap")["dirty"] is False
+    assert code_version(tmp_path / "not_git") == {"commit": None, "dirty": None, "checkout": None}

@@ -74,7 +74,10 @@ def test_mean_and_std_over_seeds(tmp_path: Path) -> None:
     obj0 = np.array([100.0, 104.0, 108.0]) - 0.25 * p0
     assert base.pr_objective[0].mean == pytest.approx(obj0.mean()) and base.pr_objective[0].std == pytest.approx(obj0.std())
     assert base.elapsed_s is not None and base.elapsed_s.mean == pytest.approx(20.0)
+    assert base.team_power is not None  # per seed p + 2p, so not the sum of two stds
+    assert base.team_power.mean == pytest.approx(3 * p0.mean()) and base.team_power.std == pytest.approx(np.std(3 * p0))
     md = to_markdown(table)
+    assert f"| {3 * p0.mean():.1f} ± {np.std(3 * p0):.1f} | 20.0 ± 8.2 | 1,000 |" in md
     assert f"| Task-only baseline | 3 | 104.0 ± {np.std([100, 104, 108]):.1f} | {p0.mean():.1f} ± {p0.std():.1f} |" in md
     assert "(λ = 0.25)" in md and "Agent 0 = player_0" in md
     assert md.index("| PRIM |") < md.index("| Task-only baseline |")
@@ -99,6 +102,7 @@ def test_cli_writes_md_tex_csv_with_paper_reference(tmp_path: Path) -> None:
     assert float(rows[0]["task_reward_std"]) == pytest.approx(np.std([100, 104, 108]))
     assert float(rows[0]["power_player_1_mean"]) == pytest.approx(2 * np.mean([200, 210, 250]))
     assert float(rows[2]["pr_objective_player_1_mean"]) == 53.9 and rows[2]["seeds"] == "5"
+    assert float(rows[0]["team_power_mean"]) == pytest.approx(3 * np.mean([200, 210, 250])) and rows[2]["team_power_mean"] == ""
     assert "wrote" in result.output and not list(out.glob(".*"))  # no temporary files left
 
 

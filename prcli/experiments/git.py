@@ -36,19 +36,27 @@ def _existing(path: Path) -> Path:
 
 
 def code_version(repo: Path) -> dict[str, object]:
-    """``{"repo", "commit", "dirty"}`` of the checkout at ``repo`` (commit None when it is not a git checkout).
+    """``{"commit", "dirty", "checkout"}`` of the checkout at ``repo`` (commit None when it is not a git checkout).
 
     ``dirty`` is whether tracked files outside ``results/`` differ from the commit: results being
-    written (runs, exports) say nothing about the code that produced them.
+    written (runs, exports) say nothing about the code that produced them. ``checkout`` is
+    ``"primary"`` or ``"linked worktree"`` (a ``git worktree add`` snapshot, as README "Long sweeps"
+    recommends); the checkout's path is not recorded, since it names a directory on one machine only.
     """
     try:
         head = git(repo, "rev-parse", "HEAD")
         status = git(repo, "status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)results")
+        dirs = git(repo, "rev-parse", "--absolute-git-dir", "--git-common-dir")
     except FileNotFoundError:
-        return {"repo": str(repo), "commit": None, "dirty": None}
+        return {"commit": None, "dirty": None, "checkout": None}
     if head.returncode != 0:
-        return {"repo": str(repo), "commit": None, "dirty": None}
-    return {"repo": str(repo), "commit": head.stdout.strip(), "dirty": bool(status.stdout.strip())}
+        return {"commit": None, "dirty": None, "checkout": None}
+    checkout = None
+    if dirs.returncode == 0 and len(lines := dirs.stdout.split()) == 2:
+        git_dir, common = Path(lines[0]), Path(lines[1])
+        common = common if common.is_absolute() else (repo / common)
+        checkout = "primary" if git_dir.resolve() == common.resolve() else "linked worktree"
+    return {"commit": head.stdout.strip(), "dirty": bool(status.stdout.strip()), "checkout": checkout}
 
 
 @dataclass(frozen=True)

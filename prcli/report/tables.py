@@ -80,6 +80,9 @@ class TableRow:
     elapsed_s: Stat | None
     env_steps: Stat | None
     stochastic: StochasticCells | None = None
+    #: per seed, the power summed over the agents: unlike the per-agent means it does not depend on
+    #: which chef took which role in a seed
+    team_power: Stat | None = None
 
 
 @dataclass(frozen=True)
@@ -169,6 +172,7 @@ def _table_row(group: RowRuns, agents: tuple[str, ...]) -> TableRow:
         _stat_or_none([float(t.get("elapsed_s", float("nan"))) for t in training]),
         _stat_or_none(steps),
         _stochastic_cells(group, agents),
+        Stat.of([sum(float(f["power"][a]) for a in agents) for f in finals]),
     )
 
 
@@ -234,18 +238,20 @@ def _fmt_steps(s: Stat | None) -> str:
 
 def to_markdown(t: ResultsTable, decimals: int = 1) -> str:
     """The table, then the paper's values for the same rows (``--reference paper``)."""
-    head = ["Name", "Seeds", *_headers(t), "Train time (s)", "Env steps/agent"]
+    head = ["Name", "Seeds", *_headers(t), "Team power", "Train time (s)", "Env steps/agent"]
     lines = [
         f"# {t.game}: end-of-training metrics ({_lambda_text(t)})",
         "",
         f"Regenerate with `{t.command}`. Mean ± std (numpy.std, ddof = 0) over seeds of each run's final",
-        f"ground-truth evaluation (`eval.json`); {_agents_text(t)}. Train time and env steps are means.",
+        f"ground-truth evaluation (`eval.json`); {_agents_text(t)}. Team power is each seed's power summed over",
+        "the agents (it does not depend on which agent took which role). Train time and env steps are means.",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
     ]
     for r in t.rows:
-        cells = [r.display, str(r.seeds), *_cells(t, r, decimals), _pm(r.elapsed_s, 1), _fmt_steps(r.env_steps)]
+        cells = [r.display, str(r.seeds), *_cells(t, r, decimals), _pm(r.team_power, decimals), _pm(r.elapsed_s, 1)]
+        cells.append(_fmt_steps(r.env_steps))
         lines.append("| " + " | ".join(cells) + " |")
     lines += _stochastic_markdown(t)
     if t.reference is not None:
@@ -321,13 +327,14 @@ def to_csv(t: ResultsTable) -> str:
     """Full-precision numbers, one line per row; paper rows have ``source`` = the paper's table."""
     cols = ["task_reward"] + [f"{m}_{a}" for m in ("power", "pr_objective") for a in t.agents]
     header = ["source", "row", "name", "lambda", "seeds", *[f"{c}_{s}" for c in cols for s in ("mean", "std")]]
-    header += ["train_time_s_mean", "env_steps_per_agent_mean"]
+    header += ["team_power_mean", "team_power_std", "train_time_s_mean", "env_steps_per_agent_mean"]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
     for r in t.rows:
         stats = [r.task, *r.power, *r.pr_objective]
-        extra = [r.elapsed_s.mean if r.elapsed_s else "", r.env_steps.mean if r.env_steps else ""]
+        team = [r.team_power.mean, r.team_power.std] if r.team_power else ["", ""]
+        extra = [*team, r.elapsed_s.mean if r.elapsed_s else "", r.env_steps.mean if r.env_steps else ""]
         w.writerow(["prcli", r.row, r.display, r.lam, r.seeds, *[v for s in stats for v in (s.mean, s.std)], *extra])
     if t.reference is not None:
         for r in t.rows:
@@ -335,7 +342,7 @@ def to_csv(t: ResultsTable) -> str:
             if ref is not None:
                 pairs: list[Any] = [ref.task_reward, *ref.power, *ref.pr_objective]
                 nums = [v for p in pairs for v in p]
-                w.writerow([f"paper {t.reference.table}", r.row, ref.display, t.reference.lam, ref.trials, *nums, "", ""])
+                w.writerow([f"paper {t.reference.table}", r.row, ref.display, t.reference.lam, ref.trials, *nums, "", "", "", ""])
     return buf.getvalue()
 
 
