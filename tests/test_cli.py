@@ -286,3 +286,26 @@ def test_output_is_independent_of_terminal_width(tmp_path: Path) -> None:
     table = (tmp_path / "runs" / "tables" / "close_pot_far_pot.md").read_text()
     assert max(len(line) for line in table.splitlines()) > 80
     assert table.strip() in result.stdout
+
+
+def test_help_paragraphs_wrap_to_the_terminal_not_to_the_source() -> None:
+    """Every command's description: one line per paragraph, so an 80-column --help has no ragged breaks."""
+    import typer.main
+
+    def commands(group: Any, prefix: str = "") -> list[tuple[str, Any]]:
+        out = []
+        for name, cmd in group.commands.items():
+            out += commands(cmd, f"{prefix}{name} ") if hasattr(cmd, "commands") else [(prefix + name, cmd)]
+        return out
+
+    found = commands(typer.main.get_command(app))
+    assert len(found) > 15
+    for name, cmd in found:
+        assert cmd.help, name
+        assert all("\n" not in p for p in cmd.help.split("\n\n")), name
+    result = runner.invoke(app, ["sweep", "--help"], env={"COLUMNS": "80"})
+    lines = result.stdout.splitlines()
+    assert max(len(line.rstrip()) for line in lines) <= 80
+    # the paragraph fills its lines: no line of it stops short of the width while the next goes on
+    para = lines[lines.index(next(x for x in lines if "A failing run" in x)) :][:3]
+    assert all(len(x.rstrip()) > 60 for x in para[:2]), para

@@ -447,6 +447,15 @@ def test_render_and_eval_scripted_kitchen(tmp_path: Path) -> None:
     ev = json.loads(runner.invoke(app, ["eval", "--env", "close_pot_far_pot", "--scripted", "both_private", "--json"]).stdout)
     assert summary["task_return"] == ev["task_reward"] == 160.0  # 8 soups
     assert summary["power_total"] == ev["power"]
+    # the same episode again: identical files, nothing to refuse; another strategy into the same folder: refused
+    again = ["render", "--env", "close_pot_far_pot", "--scripted", "both_private", "--out", str(out)]
+    assert runner.invoke(app, again).exit_code == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    other = ["render", "--env", "close_pot_far_pot", "--scripted", "assembly_line", "--out", str(out)]
+    bad = runner.invoke(app, other)
+    assert bad.exit_code == 2 and "exists with different content" in bad.stderr and "--force" in bad.stderr
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written
+    assert runner.invoke(app, [*other, "--force"]).exit_code == 0 and json.loads((out / "power.json").read_text()) != summary
     bad = runner.invoke(app, ["render", "--env", "attack_defense", "--out", str(tmp_path / "x")])
     assert bad.exit_code == 2 and "has no renderer" in bad.stderr and not (tmp_path / "x").exists()
     bad = runner.invoke(app, ["eval", "--env", "close_pot_far_pot", "--scripted", "nope"])
@@ -498,6 +507,12 @@ def test_kitchen_trains_end_to_end_with_prim(tmp_path: Path) -> None:
     result = runner.invoke(app, ["strategy", str(run), "--out", str(table)])
     assert result.exit_code == 0, result.output
     assert f"Regenerate with `prcli strategy {run} --out {table}`" in table.read_text()
+    table.write_text("a table someone wrote\n")
+    bad = runner.invoke(app, ["strategy", str(run), "--out", str(table)])
+    assert bad.exit_code == 2 and "exists with different content" in bad.stderr
+    assert table.read_text() == "a table someone wrote\n"
+    assert runner.invoke(app, ["strategy", str(run), "--out", str(table), "--force"]).exit_code == 0
+    assert table.read_text().startswith("# Strategies")
     assert json.loads((run / "strategy.json").read_text())["strategy"] in {
         "none",
         "solo",

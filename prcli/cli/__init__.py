@@ -7,9 +7,12 @@ shared :func:`~prcli.cli.common.boundary` turns that into one line on stderr and
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import typer
 
-from prcli.cli.common import boundary
+from prcli.cli.common import boundary, help_text
 from prcli.cli.demo import demo_cmd
 from prcli.cli.diagnose import diagnose_cmd, diagnose_table_cmd
 from prcli.cli.evaluation import eval_cmd, render_cmd, strategy_cmd
@@ -27,27 +30,33 @@ app = typer.Typer(
 plot_app = typer.Typer(help="Regenerate figures.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")
 
-app.command("games")(games_cmd)
-app.command("check")(check_cmd)
-app.command("solve")(solve_cmd)
-app.command("equilibrium")(equilibrium_cmd)
-app.command("train")(train_cmd)
-app.command("eval")(eval_cmd)
-app.command("render")(render_cmd)
-app.command("validate")(validate_cmd)
-app.command("demo")(demo_cmd)
-app.command("stress-table")(stress_table_cmd)
-app.command("stress")(stress_cmd)
-app.command("strategy")(strategy_cmd)
-app.command("diagnose")(diagnose_cmd)
-app.command("diagnose-table")(diagnose_table_cmd)
-app.command("sweep")(boundary(sweep_cmd))
-app.command("table")(boundary(table_cmd))
-app.command("export")(boundary(export_cmd))
-plot_app.command("payoffs")(plot_payoffs_cmd)
-plot_app.command("stress")(plot_stress_cmd)
-plot_app.command("curves")(boundary(plot_curves_cmd))
-plot_app.command("adversary")(boundary(plot_adversary_cmd))
+
+def _register(group: typer.Typer, name: str, fn: Callable[..., Any]) -> None:
+    """``group.command(name)(fn)``, with the docstring's paragraphs unwrapped for ``--help``."""
+    group.command(name, help=help_text(fn))(fn)
+
+
+_register(app, "games", games_cmd)
+_register(app, "check", check_cmd)
+_register(app, "solve", solve_cmd)
+_register(app, "equilibrium", equilibrium_cmd)
+_register(app, "train", train_cmd)
+_register(app, "eval", eval_cmd)
+_register(app, "render", render_cmd)
+_register(app, "validate", validate_cmd)
+_register(app, "demo", demo_cmd)
+_register(app, "stress-table", stress_table_cmd)
+_register(app, "stress", stress_cmd)
+_register(app, "strategy", strategy_cmd)
+_register(app, "diagnose", diagnose_cmd)
+_register(app, "diagnose-table", diagnose_table_cmd)
+_register(app, "sweep", boundary(sweep_cmd))
+_register(app, "table", boundary(table_cmd))
+_register(app, "export", boundary(export_cmd))
+_register(plot_app, "payoffs", plot_payoffs_cmd)
+_register(plot_app, "stress", plot_stress_cmd)
+_register(plot_app, "curves", boundary(plot_curves_cmd))
+_register(plot_app, "adversary", boundary(plot_adversary_cmd))
 
 
 def main() -> None:

@@ -25,6 +25,18 @@ GammaOpt = Annotated[float, typer.Option("--gamma", help="Discount on task rewar
 ForceOpt = Annotated[bool, typer.Option("--force", help="Replace existing output files whose content differs (default: refuse).")]
 
 
+def help_text(fn: Callable[..., Any]) -> str:
+    """A command's docstring as ``--help`` should show it: each paragraph one line, for the console to wrap.
+
+    typer's rich mode keeps a docstring's line breaks, so a paragraph wrapped at the source's width
+    would print with ragged breaks on an 80-column terminal.
+    """
+    import inspect
+
+    paragraphs = inspect.cleandoc(fn.__doc__ or "").split("\n\n")
+    return "\n\n".join(" ".join(line.strip() for line in p.splitlines()) for p in paragraphs)
+
+
 def boundary(fn: F) -> F:
     """Turn a :class:`PrcliError` into one line on stderr and exit code 2 (no traceback)."""
 

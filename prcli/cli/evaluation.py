@@ -11,7 +11,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from prcli.cli.common import boundary, console, print_table
+from prcli.cli.common import ForceOpt, boundary, console, print_table
 from prcli.errors import PrcliError
 from prcli.train.rundir import RunDir
 
@@ -118,15 +118,18 @@ def render_cmd(
         Path | None, typer.Option(help="Output directory (default RUN_DIR/render or results/renders/<game>_<strategy>).")
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed (matters only for stochastic parts).")] = 0,
+    force: ForceOpt = False,
 ) -> None:
     """An episode as PNG frames + GIF, each frame annotated with the step's ground-truth power on each agent."""
+    from prcli.io import no_clobber
     from prcli.report.render import render_episode
     from prcli.train.rundir import resolve_actors
 
     cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
     if out is None:
         out = run_dir / "render" if run_dir is not None else Path("results/renders") / f"{game.name}_{scripted or 'policy'}"
-    summary = render_episode(game, actors, out, aggregate=cfg.aggregate if cfg is not None else "mean", seed=seed)
+    with no_clobber(force, hint="render elsewhere with --out"):
+        summary = render_episode(game, actors, out, aggregate=cfg.aggregate if cfg is not None else "mean", seed=seed)
     console.print(
         f"{summary['steps']} frames, task return {summary['task_return']:g}, power {summary['power_total']}; "
         f"peak power at step {summary['peak_power_step']}: {summary['peak_state']}"
@@ -139,11 +142,16 @@ def strategy_cmd(
     path: Annotated[Path, typer.Argument(help="A kitchen run directory, or a directory of runs (a sweep's).")],
     out: Annotated[Path | None, typer.Option(help="Also write the markdown table here.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object per run.")] = False,
+    force: ForceOpt = False,
 ) -> None:
-    """Kitchens: the strategy each run's determinised chefs play (assembly line / one shared / both private)."""
+    """Kitchens: the strategy each run's determinised chefs play (assembly line / one shared / both private).
+
+    Each run's reading is written to RUN/strategy.json (and the table to --out); an existing file with
+    other content is not replaced without --force, and then nothing at all is written.
+    """
     from prcli.evaluate.strategy import read_strategy, strategy_table
     from prcli.games.overcooked import OvercookedGame
-    from prcli.io import atomic_write_json, atomic_write_text
+    from prcli.io import atomic_write_json, atomic_write_text, no_clobber
     from prcli.report.run_index import find_runs
     from prcli.train.rundir import load_run_actors
 
@@ -151,20 +159,21 @@ def strategy_cmd(
     records = [r for r in find_runs(path, finished_only=False) if RunDir(r.run_dir).has_models]
     if not records:
         raise PrcliError(f"no runs with saved models under {path}")
-    readings = []
-    for rec in records:
-        _, game, actors = load_run_actors(rec.run_dir)
-        if not isinstance(game, OvercookedGame):
-            raise PrcliError(f"{rec.run_dir}: strategies are read in kitchens only, not in {game.name!r}")
-        reading = read_strategy(game, actors)
-        atomic_write_json(RunDir(rec.run_dir).strategy, reading.to_json())
-        readings.append((rec.run_dir.name, rec.display, rec.seed, reading))
-        if as_json:
-            sys.stdout.write(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
-    text = strategy_table(readings)
-    if out is not None:
-        command = shlex.join(["prcli", "strategy", str(path), "--out", str(out)])
-        header = f"# Strategies of the determinised chefs: {path}\n\nRegenerate with `{command}` (needs the runs' models).\n\n"
-        atomic_write_text(out, header + text)
-    if not as_json:
-        sys.stdout.write(text)  # markdown as is: a console would wrap the long rows
+    readings, lines = [], []
+    with no_clobber(force, hint="write the table elsewhere with --out"):
+        for rec in records:
+            _, game, actors = load_run_actors(rec.run_dir)
+            if not isinstance(game, OvercookedGame):
+                raise PrcliError(f"{rec.run_dir}: strategies are read in kitchens only, not in {game.name!r}")
+            reading = read_strategy(game, actors)
+            atomic_write_json(RunDir(rec.run_dir).strategy, reading.to_json())
+            readings.append((rec.run_dir.name, rec.display, rec.seed, reading))
+            lines.append(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
+        text = strategy_table(readings)
+        if out is not None:
+            command = shlex.join(["prcli", "strategy", str(path), "--out", str(out)])
+            header = f"# Strategies of the determinised chefs: {path}\n\n"
+            header += f"Regenerate with `{command}` (needs the runs' models).\n\n"
+            atomic_write_text(out, header + text)
+    # markdown as is: a console would wrap the long rows
+    sys.stdout.write("".join(lines) if as_json else text)
