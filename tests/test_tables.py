@@ -319,3 +319,27 @@ def test_stochastic_ground_truth_section(tmp_path: Path) -> None:
     bad = runner.invoke(app, ["table", str(runs), "--format", "md", "--out", str(tmp_path / "t2")])
     assert bad.exit_code == 2 and "eval_stochastic.json lacks" in bad.output
     assert not (tmp_path / "t2").exists()
+
+
+def test_table_says_when_and_on_which_commits_the_runs_were_measured(tmp_path: Path) -> None:
+    for seed, (sha, start, end, how) in enumerate(
+        [
+            ("a" * 40, "2026-12-15T19:00:00Z", "2026-12-15T19:10:00Z", "trained"),
+            ("b" * 40, "2026-12-16T08:00:00Z", "2026-12-16T08:30:00Z", "resumed"),
+        ]
+    ):
+        d = make_run(tmp_path, "prim", seed, task=1.0, power=(1.0, 1.0))
+        prov = {"how": how, "code": {"commit": sha, "dirty": seed == 1}, "started_utc": start, "finished_utc": end, "host": "vm"}
+        (d / "provenance.json").write_text(json.dumps({**prov, "threads": 1}))
+    make_run(tmp_path, "baseline", 0, task=1.0, power=(1.0, 1.0))  # no provenance.json
+    (table,) = [build_table(g, rows) for g, rows in group_rows(find_runs(tmp_path)).items()]
+    expected = (
+        "Measured (2 of 3 runs have `provenance.json`): from 2026-12-15 19:00:00 to 2026-12-16 08:30:00 UTC, "
+        "on commits aaaaaaa (1), bbbbbbb (1), host vm, torch threads 1 "
+        "(1 from a checkout with uncommitted code; 1 resumed after an interruption)."
+    )
+    assert table.measured == expected and expected in to_markdown(table)
+    (tmp_path / "prim__lam0.25__seed1" / "provenance.json").unlink()
+    (tmp_path / "prim__lam0.25__seed0" / "provenance.json").unlink()
+    (table,) = [build_table(g, rows) for g, rows in group_rows(find_runs(tmp_path)).items()]
+    assert table.measured is None and "Measured" not in to_markdown(table)

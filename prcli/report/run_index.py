@@ -38,6 +38,7 @@ class RunRecord:
     final: dict[str, Any] | None
     budget: dict[str, Any] | None = None
     stochastic: dict[str, Any] | None = None  # eval_stochastic.json's bracketing estimate (prcli eval --stochastic --samples M)
+    provenance: dict[str, Any] | None = None  # provenance.json: commit, host and times (a sweep's exported run)
 
 
 @dataclass(frozen=True)
@@ -95,7 +96,8 @@ def _record(run_dir: Path) -> RunRecord:
     game = Path(str(env)).stem if env else "unknown_game"
     budget = {k: config.get(k) for k in BUDGET_KEYS} if config is not None else None
     stochastic = (_read_json(RunDir(run_dir).eval_variant(None, True)) or {}).get("stochastic")
-    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final, budget, stochastic)
+    provenance = _read_json(RunDir(run_dir).provenance)
+    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final, budget, stochastic, provenance)
 
 
 def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecord]:

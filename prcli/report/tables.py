@@ -111,6 +111,8 @@ class ResultsTable:
     rows: tuple[TableRow, ...]
     reference: GameReference | None
     command: str
+    #: when, on which commits and machines the runs were measured (from their provenance.json), or None
+    measured: str | None = None
 
 
 def load_reference(game: str, path: Path = REFERENCE_FILE) -> GameReference:
@@ -176,6 +178,41 @@ def _table_row(group: RowRuns, agents: tuple[str, ...]) -> TableRow:
     )
 
 
+def measured_text(groups: list[RowRuns]) -> str | None:
+    """One sentence: the finished runs' measurement window, commits and machines, from their ``provenance.json``.
+
+    None when no finished run has one (runs of ``prcli train``, exports made before provenance existed).
+    """
+    finished = [r for g in groups for r in g.runs if r.final is not None]
+    prov = [r.provenance for r in finished if r.provenance]
+    if not prov:
+        return None
+    starts = sorted(str(p["started_utc"]).rstrip("Z") for p in prov if p.get("started_utc"))
+    ends = sorted(str(p["finished_utc"]).rstrip("Z") for p in prov if p.get("finished_utc"))
+    commits: dict[str, int] = {}
+    for p in prov:
+        sha = str((p.get("code") or {}).get("commit") or "unknown")[:7]
+        commits[sha] = commits.get(sha, 0) + 1
+    machines = sorted({str(p.get("host", "?")) for p in prov})
+    threads = sorted({str(p["threads"]) for p in prov if p.get("threads")})
+    when = f"from {starts[0].replace('T', ' ')} to {ends[-1].replace('T', ' ')} UTC" if starts and ends else "at unrecorded times"
+    hows = [str(p.get("how", "trained")).split(":")[0] for p in prov]
+    notes = [
+        f"{sum(1 for p in prov if (p.get('code') or {}).get('dirty'))} from a checkout with uncommitted code",
+        f"{hows.count('resumed')} resumed after an interruption",
+        f"{hows.count('copied')} copied from a pilot with the same config and seed",
+    ]
+    notes = [n for n in notes if not n.startswith("0 ")]
+    return (
+        f"Measured ({len(prov)} of {len(finished)} runs have `provenance.json`): {when}, "
+        + ("on commits " if len(commits) > 1 else "on commit ")
+        + ", ".join(f"{c} ({n})" for c, n in sorted(commits.items()))
+        + f", host {', '.join(machines)}, torch threads {', '.join(threads) or '?'}"
+        + (f" ({'; '.join(notes)})" if notes else "")
+        + "."
+    )
+
+
 def build_table(game: str, groups: list[RowRuns], *, reference: str = "none", command: str = "prcli table") -> ResultsTable:
     """The table of one game from its rows' finished runs (``PrcliError`` when there are none)."""
     if reference not in REFERENCES:
@@ -186,7 +223,7 @@ def build_table(game: str, groups: list[RowRuns], *, reference: str = "none", co
     first = next(r.final for r in groups[0].runs if r.final is not None)
     agents = tuple(first.get("power", {}))
     ref = load_reference(game) if reference == "paper" else None
-    return ResultsTable(game, agents, tuple(_table_row(g, agents) for g in groups), ref, command)
+    return ResultsTable(game, agents, tuple(_table_row(g, agents) for g in groups), ref, command, measured_text(groups))
 
 
 # ---- formatting -------------------------------------------------------------------------------
@@ -245,6 +282,7 @@ def to_markdown(t: ResultsTable, decimals: int = 1) -> str:
         f"Regenerate with `{t.command}`. Mean ± std (numpy.std, ddof = 0) over seeds of each run's final",
         f"ground-truth evaluation (`eval.json`); {_agents_text(t)}. Team power is each seed's power summed over",
         "the agents (it does not depend on which agent took which role). Train time and env steps are means.",
+        *([t.measured] if t.measured else []),
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
