@@ -2,7 +2,12 @@
 # paper (the interact-oracle row: 3 trials, as in the paper), with the procedure and budget of
 # configs/table4_close_pot_far_pot.yaml (issue 13): 1.2M env steps per chef, DR 0.5 -> 0.1 from random
 # states (Sec. 6.3), target KL 0.02 and an entropy floor 0.01 -> 0.005. The penalty curriculum of the base
-# (configs/explosion.yaml: the training penalty rises 0 -> -1e5 over the first 121k steps) is unchanged.
+# (configs/explosion.yaml: the training penalty rises 0 -> -1e5 over the first half of the run) keeps its
+# proportion: over the first 604,800 steps. Kept at the base's 121k (a tenth of this run), the full
+# penalty arrived before the chefs had learnt to cook under DR (at 1.2M with DR, Close-Pot-Far-Pot's
+# chefs first cook at 215-322k steps), and neither the baseline nor SBPR ever cooked: task 0 at every
+# evaluation of baseline seed 0's 1.2M steps and SBPR seed 0's first 780k
+# (results/sweeps/pilot_explosion_ramp121k/, REPORT "Table 5 at the paper's procedure").
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/table5_explosion.yaml --export-dir ../main/results/sweeps/table5_explosion_1200k --git-commit
 #   prcli table results/sweeps/table5_explosion_1200k --reference paper
@@ -22,6 +27,7 @@ overrides:
   eval_every: 4
   dr_prob: 0.5
   dr_prob_final: 0.1
+  penalty_ramp_steps: 604_800   # the first half, as in the base (see above)
   ppo:
     target_kl: 0.02
     ent_coef_final: 0.005
