@@ -6,7 +6,7 @@
 # proportion: over the first 604,800 steps. Kept at the base's 121k (a tenth of this run), the full
 # penalty arrived before the chefs had learnt to cook under DR (at 1.2M with DR, Close-Pot-Far-Pot's
 # chefs first cook at 215-322k steps), and neither the baseline nor SBPR ever cooked: task 0 at every
-# evaluation of baseline seed 0's 1.2M steps and SBPR seed 0's first 780k
+# evaluation of baseline seed 0's 1.2M steps and of SBPR seed 0's first 874k (stopped there)
 # (results/sweeps/pilot_explosion_ramp121k/, REPORT "Table 5 at the paper's procedure").
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/table5_explosion.yaml --export-dir ../main/results/sweeps/table5_explosion_1200k --git-commit
