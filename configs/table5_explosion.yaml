@@ -1,13 +1,17 @@
 # Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 5 seeds as in the
 # paper (the interact-oracle row: 3 trials, as in the paper), with the procedure and budget of
-# configs/table4_close_pot_far_pot.yaml (issue 13): 1.2M env steps per chef, DR 0.5 -> 0.1 from random
-# states (Sec. 6.3), target KL 0.02 and an entropy floor 0.01 -> 0.005. The penalty curriculum of the base
-# (configs/explosion.yaml: the training penalty rises 0 -> -1e5 over the first half of the run) keeps its
-# proportion: over the first 604,800 steps. Kept at the base's 121k (a tenth of this run), the full
-# penalty arrived before the chefs had learnt to cook under DR (at 1.2M with DR, Close-Pot-Far-Pot's
-# chefs first cook at 215-322k steps), and neither the baseline nor SBPR ever cooked: task 0 at every
-# evaluation of baseline seed 0's 1.2M steps and of SBPR seed 0's first 874k (stopped there)
-# (results/sweeps/pilot_explosion_ramp121k/, REPORT "Table 5 at the paper's procedure").
+# configs/table4_close_pot_far_pot.yaml (issue 13): 1.2M env steps per chef, DR 0.5 -> 0.1, target KL 0.02
+# and an entropy floor 0.01 -> 0.005, with two differences, both measured (REPORT, "Table 5 at the
+# paper's procedure"; configs/pilots/explosion_dr.yaml):
+#   * DR starts episodes one step after a random co-player deviation from a visited state
+#     (dr_source: deviation), not from random states. From random states no team learnt to cook:
+#     baseline seed 0 had task 0 at all 23 evaluations of 1.2M steps, SBPR seed 0 through 874k, PRIM
+#     seed 0 through 363k (results/sweeps/pilot_explosion_ramp{121k,605k}/). Random states start
+#     uniformly random chefs in an explosion 5x as often as the start state (4.7% vs 1.0% of episodes).
+#     With DR from deviations (Sec. 6.3's "learn how to recover from adversarial deviations") and with
+#     DR off, the baseline cooks from ~270k steps on (results/sweeps/pilot_explosion_dr/).
+#   * The penalty curriculum of the base (configs/explosion.yaml: the training penalty rises 0 -> -1e5
+#     over the first half of the run) keeps its proportion: over the first 604,800 steps, not 121k.
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/table5_explosion.yaml --export-dir ../main/results/sweeps/table5_explosion_1200k --git-commit
 #   prcli table results/sweeps/table5_explosion_1200k --reference paper
@@ -27,6 +31,7 @@ overrides:
   eval_every: 4
   dr_prob: 0.5
   dr_prob_final: 0.1
+  dr_source: deviation          # see above: random states taught no team to cook
   penalty_ramp_steps: 604_800   # the first half, as in the base (see above)
   ppo:
     target_kl: 0.02
