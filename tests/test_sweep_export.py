@@ -325,3 +325,21 @@ def test_code_version_names_the_commit_and_checkout_kind_but_no_path(tmp_path: P
     (repo / "results").mkdir()
     assert code_version(repo)["dirty"] is True and code_version(tmp_path / "snap")["dirty"] is False
     assert code_version(tmp_path / "not_git") == {"commit": None, "dirty": None, "checkout": None}
+
+
+def test_provenance_names_the_code_the_worker_imported_even_if_the_checkout_moves(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from prcli.experiments import provenance
+
+    git_env(monkeypatch, tmp_path)
+    repo = make_repo(tmp_path / "repo")
+    first = git(repo, "rev-parse", "HEAD").strip()
+    monkeypatch.setattr(provenance, "REPO_ROOT", repo)
+    monkeypatch.setattr(provenance, "_CODE_AT_START", None)
+    assert provenance.code_at_start()["commit"] == first
+    assert "head_at_finish" not in provenance.worker_info(1, 0.0)["code"]
+    (repo / "README.md").write_text("moved on\n")
+    git(repo, "commit", "-q", "-am", "later")  # the snapshot checked out at a newer commit mid-sweep
+    code = provenance.worker_info(1, 0.0)["code"]
+    assert code["commit"] == first and code["head_at_finish"] == git(repo, "rev-parse", "HEAD").strip()

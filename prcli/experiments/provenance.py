@@ -53,14 +53,38 @@ def versions() -> dict[str, str]:
             "stable_baselines3": stable_baselines3.__version__, "prcli": prcli.__version__}  # fmt: skip
 
 
+_CODE_AT_START: dict[str, Any] | None = None
+
+
+def code_at_start() -> dict[str, Any]:
+    """The code this process runs: the checkout's version the first time it is asked.
+
+    A sweep's worker asks as its first job starts, just after it imported prcli; Python does not
+    re-import, so later jobs in the same process run that code even if the checkout has moved since
+    (a snapshot worktree checked out at a newer commit while the sweep runs).
+    """
+    global _CODE_AT_START  # noqa: PLW0603 - one value per process, by design
+    if _CODE_AT_START is None:
+        _CODE_AT_START = code_version(REPO_ROOT)
+    return _CODE_AT_START
+
+
 def worker_info(threads: int, started: float) -> dict[str, Any]:
-    """What the training process knows about itself (called in the worker, after training)."""
+    """What the training process knows about itself (called in the worker, after training).
+
+    ``code`` is :func:`code_at_start`; when the checkout's HEAD has moved since, ``code`` also says to
+    which commit (``head_at_finish``), so a reader knows the checkout no longer shows the code that ran.
+    """
+    code = dict(code_at_start())
+    now = code_version(REPO_ROOT)
+    if now.get("commit") != code.get("commit"):
+        code["head_at_finish"] = now.get("commit")
     return {
         "host": socket.gethostname(),
         "cores": cores(),
         "threads": threads,
         "versions": versions(),
-        "code": code_version(REPO_ROOT),
+        "code": code,
         "session_started": started,
         "session_finished": time.time(),
     }

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from prcli.errors import PrcliError, unknown_choice
-from prcli.experiments.provenance import cores, run_provenance, worker_info
+from prcli.experiments.provenance import code_at_start, cores, run_provenance, worker_info
 from prcli.experiments.sweep_export import SweepExporter
 from prcli.experiments.sweep_spec import RunSpec, Sweep, config_diff
 from prcli.io import atomic_write_json
@@ -109,6 +109,7 @@ def record_failure(run_dir: Path, message: str, tb: str = "") -> None:
 
 
 def _prepare(job: Job) -> None:
+    code_at_start()  # the code this worker imported, before anything can move the checkout
     os.environ.update(job.env)
     os.environ.setdefault("OMP_NUM_THREADS", str(job.threads))  # before torch's first import in this worker
     if Path(job.cwd).is_dir() and Path.cwd() != Path(job.cwd):
