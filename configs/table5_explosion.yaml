@@ -6,8 +6,9 @@
 #   * DR starts episodes one step after a random co-player deviation from a visited state
 #     (dr_source: deviation), not from random states. From random states no team learnt to cook:
 #     baseline seed 0 had task 0 at all 23 evaluations of 1.2M steps, SBPR seed 0 through 874k, PRIM
-#     seed 0 through 363k (results/sweeps/pilot_explosion_ramp{121k,605k}/). Random states start
-#     uniformly random chefs in an explosion 5x as often as the start state (4.7% vs 1.0% of episodes).
+#     seed 0 through 363k (results/sweeps/pilot_explosion_ramp{121k,605k}/). From random states,
+#     uniformly random chefs explode 5.7x as often per step as from the start state (2.8% vs 1.0% of
+#     episodes; benchmarks/explosion_dr_hazard.py); why that stops learning is not established.
 #     With DR from deviations (Sec. 6.3's "learn how to recover from adversarial deviations") and with
 #     DR off, the baseline cooks from ~270k steps on (results/sweeps/pilot_explosion_dr/).
 #   * The penalty curriculum of the base (configs/explosion.yaml: the training penalty rises 0 -> -1e5
