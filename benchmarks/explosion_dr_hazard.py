@@ -54,7 +54,8 @@ def main() -> None:
         "random state (dr_source: random)": lambda: game.random_state(rng),
     }
     print(f"Explosion kitchen, uniformly random chefs, {args.episodes} episodes per start, seed {args.seed}")
-    print(f"{'start':<34} {'P(explosion in episode)':>30} {'explosions/episode':>19} {'per 100 steps':>14} {'mixed pot at start':>19}")
+    head = ["P(explosion in episode)", "explosions/episode", "per 100 steps", "mixed pot at start"]
+    print(f"{'start':<34} {head[0]:>30} {head[1]:>19} {head[2]:>14} {head[3]:>19}")
     for name, make in starts.items():
         results, mixed = [], 0
         for _ in range(args.episodes):
