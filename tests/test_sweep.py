@@ -297,3 +297,56 @@ def test_rows_option_trains_only_those_rows_and_keeps_the_index(tmp_path: Path) 
     assert [r["name"] for r in index["rows"]] == ["baseline", "prim"]  # the whole grid, for the table's row order
     bad = runner.invoke(app, ["sweep", str(path), "--rows", "prim,nope"])
     assert bad.exit_code == 2 and "unknown row(s) 'nope'" in bad.output and "baseline, prim" in bad.output
+
+
+def test_a_run_that_another_live_process_trains_is_not_started_twice(tmp_path: Path) -> None:
+    import socket
+    import subprocess
+
+    cfg = write_sweep(tmp_path, rows={"baseline": {"method": "baseline"}}, seeds=[0])
+    run_dir = load_sweep(cfg).runs[0].run_dir
+    run_dir.mkdir(parents=True)
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
+    while b"sleep" not in Path(f"/proc/{other.pid}/cmdline").read_bytes():  # until it runs its own program
+        time.sleep(0.01)
+    try:
+        (run_dir / "running.json").write_text(json.dumps({"pid": other.pid, "host": socket.gethostname(), "started": 0}))
+        state, message = inspect_run(load_sweep(cfg).runs[0])
+        assert state == "busy" and f"process {other.pid} on this host" in message
+        (out,) = run_sweep(load_sweep(cfg), workers=1).outcomes
+        assert out.status == "failed" and "not started twice" in out.detail
+        assert sorted(p.name for p in run_dir.iterdir()) == ["running.json"]  # nothing written into it
+    finally:
+        other.kill()
+        other.wait()
+    assert inspect_run(load_sweep(cfg).runs[0])[0] == "new"  # a dead pid's running.json is a leftover
+
+
+def test_sigterm_stops_the_sweep_and_its_workers_leaving_a_resumable_run(tmp_path: Path) -> None:
+    import subprocess
+
+    overrides = {"total_steps": 256 * 40, "agent_phase_steps": 256, "eval_every": 100, "threads": 1}
+    cfg = write_sweep(tmp_path, overrides=overrides, rows={"baseline": {"method": "baseline"}}, seeds=[0])
+    run_dir = load_sweep(cfg).runs[0].run_dir
+    main = "import sys; from prcli.cli import main; sys.argv = ['prcli', *sys.argv[1:]]; main()"
+    sweep = subprocess.Popen([sys.executable, "-c", main, "sweep", str(cfg), "--workers", "1"], cwd=ROOT)
+    try:
+        deadline = time.monotonic() + 120
+        while not (run_dir / "models" / "state.json").exists():  # training is under way
+            assert time.monotonic() < deadline and sweep.poll() is None
+            time.sleep(0.05)
+        worker = json.loads((run_dir / "running.json").read_text())["pid"]
+        assert worker != sweep.pid
+        sweep.send_signal(signal.SIGTERM)
+        assert sweep.wait(60) != 0
+    finally:
+        sweep.kill()
+    deadline = time.monotonic() + 30
+    while True:  # the worker is gone too (an orphan would go on writing into run_dir)
+        try:
+            os.kill(worker, 0)
+        except ProcessLookupError:
+            break
+        assert time.monotonic() < deadline, f"worker {worker} outlived the sweep"
+        time.sleep(0.1)
+    assert inspect_run(load_sweep(cfg).runs[0])[0] == "interrupted" and not (run_dir / "eval.json").exists()

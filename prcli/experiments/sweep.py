@@ -13,10 +13,13 @@ and runs already exported are skipped (:mod:`prcli.experiments.sweep_export`).
 
 from __future__ import annotations
 
+import json
 import logging
 import multiprocessing
 import os
+import signal
 import socket
+import threading
 import time
 import traceback
 from collections import deque
@@ -42,7 +45,7 @@ KILLED = (
     "when the sweep is run again"
 )
 Status = Literal["skipped", "committed", "trained", "resumed", "failed"]
-RunState = Literal["new", "interrupted", "finished", "conflict", "committed"]
+RunState = Literal["new", "interrupted", "finished", "conflict", "committed", "busy"]
 
 
 @dataclass(frozen=True)
@@ -144,9 +147,41 @@ def execute(job: Job) -> dict[str, Any]:
 
 
 # ---- the driver side ----------------------------------------------------------------------
+def _live_trainer(run_dir: Path) -> int | None:
+    """The pid of a live process on this host that is training ``run_dir`` now (its ``running.json``), else None.
+
+    A ``running.json`` left by a killed worker names a dead pid (or one from another host, which this
+    host cannot check: that run is treated as interrupted, as before).
+    """
+    try:
+        info = json.loads((run_dir / RUNNING).read_text())
+        pid, host = int(info["pid"]), str(info["host"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if host != socket.gethostname() or pid == os.getpid():
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return None
+    except PermissionError:  # alive, another user's
+        return pid
+    try:  # a reused pid is some other program: only a Python process can be a sweep's worker
+        if b"python" not in Path(f"/proc/{pid}/cmdline").read_bytes().lower():
+            return None
+    except OSError:
+        pass
+    return pid
+
+
 def inspect_run(run: RunSpec) -> tuple[RunState, str]:
-    """What the run directory holds, and for a conflict the error message."""
+    """What the run directory holds, and for a conflict or a busy run the message."""
     d = run.run_dir
+    if (pid := _live_trainer(d)) is not None:
+        return "busy", (
+            f"{d} is being trained by process {pid} on this host (its running.json): not started twice; "
+            "stop that process or let it finish, then run the sweep again"
+        )
     finished = RunDir(d).is_finished
     if not RunDir(d).is_run:
         if finished:
@@ -205,8 +240,30 @@ def _terminate(ex: ProcessPoolExecutor) -> None:
 Finish = Callable[[RunOutcome], RunOutcome]
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM reached the sweep: it stops like Ctrl-C, its workers with it."""
+
+
+def _raise_terminated(signum: int, _frame: Any) -> None:
+    raise Terminated(f"signal {signum}")
+
+
 def _run_local(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent, finish: Finish) -> list[RunOutcome]:
-    """One single-worker pool per slot, so a dead worker is pinned on exactly its own run."""
+    """One single-worker pool per slot, so a dead worker is pinned on exactly its own run.
+
+    SIGTERM (``kill``, a job scheduler's stop) stops the workers too, as Ctrl-C does: without that the
+    spawned workers would outlive the sweep and go on writing into their run directories.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return _run_local_pool(jobs, workers, on_event, finish)
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        return _run_local_pool(jobs, workers, on_event, finish)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _run_local_pool(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent, finish: Finish) -> list[RunOutcome]:
     ctx = multiprocessing.get_context("spawn")  # torch is not fork-safe once its thread pools exist
     slots: list[ProcessPoolExecutor | None] = [None] * workers
     queue, outcomes = deque(jobs), []
@@ -380,6 +437,10 @@ def run_sweep(
         emit(SweepEvent("skipped", o.run, o))
     for run, state, message in plan:
         if state == "committed":
+            continue
+        if state == "busy":  # another live process writes there: touch nothing
+            decided[run.run_dir] = RunOutcome(run, "failed", message)
+            emit(SweepEvent("failed", run, decided[run.run_dir]))
             continue
         atomic_write_json(run.run_dir / ROW_FILE, run.row_json(sweep.name))
         if state == "finished":
