@@ -299,6 +299,20 @@ def test_rows_option_trains_only_those_rows_and_keeps_the_index(tmp_path: Path) 
     assert bad.exit_code == 2 and "unknown row(s) 'nope'" in bad.output and "baseline, prim" in bad.output
 
 
+def test_seeds_option_selects_seeds_and_rejects_ones_not_in_the_grid(tmp_path: Path) -> None:
+    path = write_sweep(tmp_path)
+    listed = runner.invoke(app, ["sweep", str(path), "--seeds", "1", "--dry-run"])
+    assert listed.exit_code == 0, listed.output
+    labels = [Path(line.split(": ")[0]).name for line in listed.output.splitlines()]
+    assert labels == ["baseline__lam0.5__seed1", "prim__lam0.5__seed1"] and listed.output.count(": new") == 2
+    both = runner.invoke(app, ["sweep", str(path), "--rows", "prim", "--seeds", "1", "--dry-run"])
+    assert both.output.count(": new") == 1 and "prim__lam0.5__seed1" in both.output
+    for bad_arg, message in (("1,7", "seed(s) 7 not in the grid"), ("one", "not a comma-separated list")):
+        bad = runner.invoke(app, ["sweep", str(path), "--seeds", bad_arg])
+        assert bad.exit_code == 2 and message in bad.output and "Traceback" not in bad.output
+    assert not (tmp_path / "runs").exists()
+
+
 def test_a_run_that_another_live_process_trains_is_not_started_twice(tmp_path: Path) -> None:
     import socket
     import subprocess

@@ -122,6 +122,13 @@ def sweep_cmd(
             "first); the sweep's index still lists every row (default: all rows)."
         ),
     ] = None,
+    seeds: Annotated[
+        str | None,
+        typer.Option(
+            help="Only these seeds of the grid, comma-separated (e.g. 0,1 for a 2-seed pilot of a full sweep; the "
+            "rest can follow later from the same config) (default: all seeds)."
+        ),
+    ] = None,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the runs and their state; train nothing.")] = False,
 ) -> None:
     """Train a grid of runs (methods × λ × seeds): finished runs are skipped, interrupted ones resumed.
@@ -136,6 +143,8 @@ def sweep_cmd(
     sweep = load_sweep(config, runs_dir=runs_dir, export_dir=export_dir)
     if rows is not None:
         sweep = _only_rows(sweep, rows)
+    if seeds is not None:
+        sweep = _only_seeds(sweep, seeds)
     if dry_run:
         plan, _ = plan_sweep(sweep, git_commit=git_commit)
         for run, state, _message in plan:
@@ -163,6 +172,22 @@ def _only_rows(sweep: Sweep, rows: str) -> Sweep:
         names = ", ".join(map(repr, unknown)) or "(none given)"
         raise PrcliError(f"--rows: unknown row(s) {names}; {sweep.name} has {', '.join(known)}")
     return dataclasses.replace(sweep, runs=tuple(r for r in sweep.runs if r.row.name in wanted))
+
+
+def _only_seeds(sweep: Sweep, seeds: str) -> Sweep:
+    """The sweep with only the runs of ``seeds`` (comma-separated integers); one not in the grid is a ``PrcliError``."""
+    import dataclasses
+
+    known = sorted({r.seed for r in sweep.runs})
+    try:
+        wanted = {int(s) for s in seeds.split(",") if s.strip()}
+    except ValueError:
+        raise PrcliError(f"--seeds: {seeds!r} is not a comma-separated list of integers") from None
+    unknown = sorted(wanted - set(known))
+    if unknown or not wanted:
+        names = ", ".join(map(str, unknown)) or "(none given)"
+        raise PrcliError(f"--seeds: seed(s) {names} not in the grid; {sweep.name} has seeds {', '.join(map(str, known))}")
+    return dataclasses.replace(sweep, runs=tuple(r for r in sweep.runs if r.seed in wanted))
 
 
 def export_cmd(
