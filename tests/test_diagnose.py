@@ -278,6 +278,30 @@ def test_diagnose_table_rebuilds_the_reports_pilot_rows_from_committed_runs(tmp_
     assert bad.exit_code == 2 and "diagnose.json" in bad.stderr
 
 
+def test_diagnose_table_estimate_compares_prims_training_estimate_with_the_truth(tmp_path: Path) -> None:
+    import shutil
+
+    sweep = Path(__file__).resolve().parents[1] / "results" / "sweeps" / "table4_close_pot_far_pot_1200k"
+    prim = sweep / "prim__lam0.25__seed1"
+    out = runner.invoke(app, ["diagnose-table", "--estimate", str(prim)])
+    assert out.exit_code == 0, out.output
+    rows = {r.split("|")[2].strip(): r.split("|") for r in out.stdout.splitlines() if r.startswith("| `")}
+    metrics = [json.loads(line) for line in (prim / "metrics.jsonl").read_text().splitlines()][-4:]
+    stoch = json.loads((prim / "eval_stochastic.json").read_text())["stochastic"]
+    est = sum(m["power/estimate/player_1"] for m in metrics) / 4 * 105  # the kitchen's horizon
+    mid = (stoch["power_crossfit"]["player_1"]["mean"] + stoch["power_plugin"]["player_1"]["mean"]) / 2
+    assert rows["player_1"][3].strip() == f"{est:.0f}" and rows["player_1"][4].strip() == "4100"  # eval.json
+    assert rows["player_1"][6].strip() == f"{est / mid:.2f}" == "0.15"  # the REPORT's blind tomato chef
+    baseline = runner.invoke(app, ["diagnose-table", "--estimate", str(sweep / "baseline__lam0.25__seed0")])
+    assert baseline.exit_code == 2 and "PRIM runs only" in baseline.stderr
+    bare = tmp_path / "prim_without_stochastic"
+    shutil.copytree(prim, bare, ignore=shutil.ignore_patterns("models", "eval_stochastic.json"))
+    missing = runner.invoke(app, ["diagnose-table", "--estimate", str(bare)])
+    assert missing.exit_code == 2 and "eval_stochastic.json" in missing.stderr and "Traceback" not in missing.output
+    both = runner.invoke(app, ["diagnose-table", "--estimate", "--critic", str(prim)])
+    assert both.exit_code == 2 and "at most one" in both.stderr
+
+
 # ---------------------------------------------------------------- the critic against Monte Carlo returns
 
 

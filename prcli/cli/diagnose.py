@@ -168,11 +168,23 @@ def diagnose_table_cmd(
     critic: Annotated[
         bool, typer.Option("--critic", help="Instead: each critic against Monte Carlo returns (diagnose --critic-rollouts).")
     ] = False,
+    estimate: Annotated[
+        bool,
+        typer.Option(
+            "--estimate",
+            help="Instead: PRIM runs' training-time power estimate against eval.json and eval_stochastic.json "
+            "(no diagnose.json needed).",
+        ),
+    ] = False,
 ) -> None:
-    """Markdown table over diagnosed runs (truth vs PRIM's estimate), --critic checks, or --convergence of training runs."""
-    from prcli.report.diagnosis import convergence_table, critic_table, pilot_table
+    """Markdown table over diagnosed runs (truth vs PRIM's estimate), or one of the other views below.
 
-    if convergence and critic:
-        raise PrcliError("give at most one of --convergence and --critic")
-    table = convergence_table if convergence else critic_table if critic else pilot_table
+    --critic: each critic against Monte Carlo returns; --estimate: PRIM runs' training estimate against the
+    ground truth; --convergence: training runs' evaluations over time.
+    """
+    from prcli.report.diagnosis import convergence_table, critic_table, estimate_table, pilot_table
+
+    if convergence + critic + estimate > 1:
+        raise PrcliError("give at most one of --convergence, --critic and --estimate")
+    table = convergence_table if convergence else critic_table if critic else estimate_table if estimate else pilot_table
     sys.stdout.write(table(run_dirs))

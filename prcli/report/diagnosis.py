@@ -255,6 +255,41 @@ def critic_table(run_dirs: Sequence[Path]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def estimate_table(run_dirs: Sequence[Path], last: int = 4) -> str:
+    """Markdown: PRIM's training-time power estimate against the ground truth, per run and agent, no diagnosis needed.
+
+    The estimate is the run's own ``power/estimate`` (a mean per step) over its last ``last`` iterations, times
+    the game's horizon; the truth is ``eval.json`` (determinised) and ``eval_stochastic.json`` (``prcli eval RUN
+    --stochastic --samples M``: the cross-fitted–plug-in bracket, whose midpoint the ratio divides by).
+    """
+    from prcli.train.rundir import load_run_config
+
+    rows = [
+        f"| run | agent | training estimate (last {last} iterations × horizon) | true power (det.) "
+        "| true power (stoch., cross-fit–plug-in) | estimate / stoch. truth |",
+        "|---|---|---|---|---|---|",
+    ]
+    for d in run_dirs:
+        layout = RunDir(Path(d))
+        config = load_run_config(layout.path)
+        if config.method != "prim":
+            raise PrcliError(f"{d}: a {config.method} run has no training-time power estimate (PRIM runs only)")
+        ev, stoch = _read(layout.path / "eval.json"), _read(layout.path / "eval_stochastic.json")
+        if ev is None or stoch is None or "stochastic" not in stoch:
+            raise PrcliError(f"{d}: needs eval.json and eval_stochastic.json (prcli eval {d} --stochastic --samples 16)")
+        horizon = int(config.load_game().horizon)  # type: ignore[attr-defined]
+        metrics = [json.loads(line) for line in layout.metrics.read_text().splitlines() if line.strip()][-last:]
+        st = stoch["stochastic"]
+        for a, det in ev["power"].items():
+            est = sum(r[f"power/estimate/{a}"] for r in metrics) / len(metrics) * horizon
+            lo, hi = st["power_crossfit"][a]["mean"], st["power_plugin"][a]["mean"]
+            mid = (lo + hi) / 2
+            ratio = f"{est / mid:.2f}" if mid > 0.5 * horizon else "— (truth ≈ 0)"
+            bracket = f"{lo:.0f}–{hi:.0f} (±{st['power_plugin'][a]['ci95']:.0f}; {st['samples']}×{st['episodes']})"
+            rows.append(f"| `{layout.path.name}` | {a} | {est:.0f} | {det:.0f} | {bracket} | {ratio} |")
+    return "\n".join(rows) + "\n"
+
+
 def convergence_table(run_dirs: Sequence[Path], fraction: float = 0.2) -> str:
     """Markdown: has each run stopped changing? Its evaluations, and power late against earlier.
 
