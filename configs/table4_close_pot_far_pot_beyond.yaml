@@ -5,8 +5,11 @@
 # that the task value net on TD(0.95) targets roughly doubles the estimate on the training distribution
 # (484k pilots, configs/pilots/estimate_fix.yaml). Whether that lowers the ground-truth power is what
 # this row measures, beside Table 4's PRIM row (same seeds).
+# Measured (2-seed pilot, `--seeds 0,1`, 2026-12-17; results/REPORT.md "The critic against Monte Carlo returns"): it does
+# not: determinised team power 6,360 / 7,900 against Table 4's PRIM 580 / 5,240 on the same seeds, and its training
+# estimate is 0.08-0.57 of the stochastic truth, no closer than PRIM's own critic. Not extended to 5 seeds.
 #   git worktree add --detach ../snap HEAD && cd ../snap
-#   PYTHONPATH=. prcli sweep configs/table4_close_pot_far_pot_beyond.yaml --export-dir ../main/results/sweeps/table4_close_pot_far_pot_1200k_beyond --git-commit
+#   PYTHONPATH=. prcli sweep configs/table4_close_pot_far_pot_beyond.yaml [--seeds 0,1] --export-dir ../main/results/sweeps/table4_close_pot_far_pot_1200k_beyond --git-commit
 #   prcli table results/sweeps/table4_close_pot_far_pot_1200k_beyond
 name: table4_close_pot_far_pot_1200k_beyond
 export_dir: results/sweeps/table4_close_pot_far_pot_1200k_beyond
