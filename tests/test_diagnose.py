@@ -298,6 +298,12 @@ def test_diagnose_table_estimate_compares_prims_training_estimate_with_the_truth
     shutil.copytree(prim, bare, ignore=shutil.ignore_patterns("models", "eval_stochastic.json"))
     missing = runner.invoke(app, ["diagnose-table", "--estimate", str(bare)])
     assert missing.exit_code == 2 and "eval_stochastic.json" in missing.stderr and "Traceback" not in missing.output
+    (bare / "eval_stochastic.json").write_bytes((prim / "eval_stochastic.json").read_bytes())
+    logged = [json.loads(line) for line in (bare / "metrics.jsonl").read_text().splitlines()]
+    stripped = [{k: v for k, v in m.items() if "estimate" not in k} for m in logged]
+    (bare / "metrics.jsonl").write_text("".join(json.dumps(m) + "\n" for m in stripped))
+    no_estimate = runner.invoke(app, ["diagnose-table", "--estimate", str(bare)])
+    assert no_estimate.exit_code == 2 and "lacks power/estimate/player_0" in no_estimate.stderr
     both = runner.invoke(app, ["diagnose-table", "--estimate", "--critic", str(prim)])
     assert both.exit_code == 2 and "at most one" in both.stderr
 

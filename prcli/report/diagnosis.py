@@ -281,7 +281,10 @@ def estimate_table(run_dirs: Sequence[Path], last: int = 4) -> str:
         metrics = [json.loads(line) for line in layout.metrics.read_text().splitlines() if line.strip()][-last:]
         st = stoch["stochastic"]
         for a, det in ev["power"].items():
-            est = sum(r[f"power/estimate/{a}"] for r in metrics) / len(metrics) * horizon
+            key = f"power/estimate/{a}"
+            if not metrics or any(key not in r for r in metrics):
+                raise PrcliError(f"{d}: metrics.jsonl lacks {key} in its last {last} iterations (a PRIM run's training log)")
+            est = sum(r[key] for r in metrics) / len(metrics) * horizon
             lo, hi = st["power_crossfit"][a]["mean"], st["power_plugin"][a]["mean"]
             mid = (lo + hi) / 2
             ratio = f"{est / mid:.2f}" if mid > 0.5 * horizon else "— (truth ≈ 0)"
