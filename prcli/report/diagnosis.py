@@ -174,6 +174,20 @@ def _fmt(x: float | None) -> str:
     return "—" if x is None else f"{x:.2f}"
 
 
+def _training_estimate(run: Path, metrics: Sequence[dict[str, Any]], agent: str, horizon: int, last: int = 4) -> float:
+    """PRIM's own ``power/estimate`` of ``agent`` (a mean per step) over the last ``last`` iterations, times the horizon."""
+    key, tail = f"power/estimate/{agent}", list(metrics[-last:])
+    if not tail or any(key not in r for r in tail):
+        raise PrcliError(f"{run}: metrics.jsonl lacks {key} in its last {last} iterations (a PRIM run's training log)")
+    return sum(r[key] for r in tail) / len(tail) * horizon
+
+
+def _bracket(stoch: dict[str, Any], agent: str) -> str:
+    """The stochastic ground truth's cell: cross-fitted–plug-in bracket, the plug-in's 95% half-width, samples × episodes."""
+    lo, hi = stoch["power_crossfit"][agent]["mean"], stoch["power_plugin"][agent]["mean"]
+    return f"{lo:.0f}–{hi:.0f} (±{stoch['power_plugin'][agent]['ci95']:.0f}; {stoch['samples']}×{stoch['episodes']})"
+
+
 def pilot_table(run_dirs: Sequence[Path]) -> str:
     """Markdown: per diagnosed run and ego, the truth (determinised, stochastic bracket) against PRIM's estimates.
 
@@ -201,14 +215,13 @@ def pilot_table(run_dirs: Sequence[Path]) -> str:
         horizon = int(dj["samples"]["setup"]["horizon"]) if "setup" in dj.get("samples", {}) else 105
         steps = ev["training"]["env_steps"][next(iter(dj["summary"]))]
         for a, s in dj["summary"].items():
-            key = f"power/estimate/{a}"
-            train = sum(r[key] for r in metrics[-4:]) / len(metrics[-4:]) * horizon if method == "prim" else None
+            train = _training_estimate(layout.path, metrics, a, horizon) if method == "prim" else None
             cells = ["—", "—", "—"]
             if stoch:
                 lo, hi = stoch["power_crossfit"][a]["mean"], stoch["power_plugin"][a]["mean"]
                 cells = [
                     f"{stoch['task_reward'][a]['mean']:.0f}",
-                    f"{lo:.0f}–{hi:.0f} (±{stoch['power_plugin'][a]['ci95']:.0f}; {stoch['samples']}×{stoch['episodes']})",
+                    _bracket(stoch, a),
                     f"{train / ((lo + hi) / 2):.2f}" if train is not None and hi > 0 else "—",
                 ]
             ratio = s["estimated_sum"] / s["true_sum"] if s["true_sum"] else float("nan")
@@ -278,18 +291,13 @@ def estimate_table(run_dirs: Sequence[Path], last: int = 4) -> str:
         if ev is None or stoch is None or "stochastic" not in stoch:
             raise PrcliError(f"{d}: needs eval.json and eval_stochastic.json (prcli eval {d} --stochastic --samples 16)")
         horizon = int(config.load_game().horizon)  # type: ignore[attr-defined]
-        metrics = [json.loads(line) for line in layout.metrics.read_text().splitlines() if line.strip()][-last:]
+        metrics = [json.loads(line) for line in layout.metrics.read_text().splitlines() if line.strip()]
         st = stoch["stochastic"]
         for a, det in ev["power"].items():
-            key = f"power/estimate/{a}"
-            if not metrics or any(key not in r for r in metrics):
-                raise PrcliError(f"{d}: metrics.jsonl lacks {key} in its last {last} iterations (a PRIM run's training log)")
-            est = sum(r[key] for r in metrics) / len(metrics) * horizon
-            lo, hi = st["power_crossfit"][a]["mean"], st["power_plugin"][a]["mean"]
-            mid = (lo + hi) / 2
+            est = _training_estimate(layout.path, metrics, a, horizon, last)
+            mid = (st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2
             ratio = f"{est / mid:.2f}" if mid > 0.5 * horizon else "— (truth ≈ 0)"
-            bracket = f"{lo:.0f}–{hi:.0f} (±{st['power_plugin'][a]['ci95']:.0f}; {st['samples']}×{st['episodes']})"
-            rows.append(f"| `{layout.path.name}` | {a} | {est:.0f} | {det:.0f} | {bracket} | {ratio} |")
+            rows.append(f"| `{layout.path.name}` | {a} | {est:.0f} | {det:.0f} | {_bracket(st, a)} | {ratio} |")
     return "\n".join(rows) + "\n"
 
 
