@@ -26,6 +26,14 @@ overrides:
     target_kl: 0.02
     ent_coef_final: 0.005
 rows:
+  # Issue 20's upper bound: PRIM whose power is the exact ground truth of the current (determinised) policies,
+  # from the branch engine of `prcli eval`, on a random quarter of the visited steps (each carrying 4× its power:
+  # unbiased, and a quarter of the cost). No adversary is trained. 2-seed pilot first (`--seeds 0,1 --rows prim_exact`).
+  prim_exact:
+    display: PRIM, exact power (upper bound)
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.25
   prim_taskv:
     display: PRIM + task-only value TD(0.95)
     method: prim

@@ -53,6 +53,7 @@ class BranchEngine:
         self.values: list[np.ndarray] = []
         self.traj: list[list[Node]] = []  # each episode's on-policy nodes
         self.traj_rewards: list[list[tuple[float, ...]]] = []  # and the rewards of its on-policy steps
+        self.roots: list[tuple[int, Hashable, int | None]] = []  # run_roots: (level, state, lane) of each root
         self.forwards = 0  # batched actor calls
         self.transitions = 0  # game.transition calls
 
@@ -83,6 +84,34 @@ class BranchEngine:
                     self.traj_rewards[e].append(first_rewards[self.levels[t][node]])
             cur = [None if n is None else first[self.levels[t][n]] for n in cur]
         self._backward()
+
+    def run_roots(self, roots: Sequence[tuple[int, Hashable]], modes: Sequence[Mode]) -> None:
+        """Value every root ``(t, state)`` under every mode: the roots enter the engine at their own level.
+
+        The states a training rollout visited, each at its time step: with determinised policies and
+        deterministic transitions every continuation is one path, and paths that meet (a root's rollout
+        passing through a later root, a deviation with no effect) merge, so a whole rollout costs about
+        one batched forward per agent per level. Read the values with :meth:`root_value`.
+        """
+        by_level: dict[int, list[int]] = defaultdict(list)
+        for r, (t, _) in enumerate(roots):
+            if not 0 <= t < self.game.horizon:
+                raise ValueError(f"root {r}: time step {t} outside the horizon [0, {self.game.horizon})")
+            by_level[t].append(r)
+        self.roots = [(t, s, None if self.shared else r) for r, (t, s) in enumerate(roots)]
+        for t in range(self.game.horizon):
+            for r in by_level.get(t, ()):
+                for mode in modes:
+                    self._insert((t, roots[r][1], mode, self.roots[r][2]))
+            if self.levels[t]:
+                self._expand(t)
+        self._backward()
+
+    def root_value(self, root: int, mode: Mode = None) -> np.ndarray | None:
+        """Every agent's return-to-go from root ``root`` of :meth:`run_roots` under ``mode`` (None: terminal)."""
+        t, state, lane = self.roots[root]
+        index = self.levels[t].get((t, state, mode, lane))
+        return None if index is None else self.values[t][index]
 
     def _actions(self, nodes: list[Node]) -> tuple[np.ndarray, dict[int, int]]:
         """On-policy joint actions ``(n, N)`` and learned-adversary actions, one forward per actor."""
@@ -236,3 +265,30 @@ def deviation_power(
     for i in range(n):
         out[:, :, i] = aggregate_power(power[:, :, game.coplayers(i), i], aggregate)
     return engine, out
+
+
+def continuation_values(
+    game: Game,
+    actors: Mapping[int, Actor],
+    roots: Sequence[tuple[int, Hashable]],
+    rng: np.random.Generator,
+    *,
+    deterministic: bool = True,
+) -> np.ndarray:
+    """``(len(roots), N)``: every agent's undiscounted return-to-go from each root ``(t, s)``, all policies rolled out.
+
+    One :class:`BranchEngine` run for all roots (merged where their paths meet); a root at or past the
+    horizon, or terminal, is worth 0.
+    """
+    live = [r for r, (t, s) in enumerate(roots) if t < game.horizon and not game.is_terminal(s)]
+    out = np.zeros((len(roots), game.num_agents))
+    if not live:
+        return out
+    engine = BranchEngine(game, actors, rng, deterministic=deterministic)
+    engine.run_roots([roots[r] for r in live], [None])
+    for k, r in enumerate(live):
+        v = engine.root_value(k)
+        if v is not None:
+            out[r] = v
+    return out
+

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -60,3 +62,30 @@ class EgoStats(BaseCallback):
         }
         self.task, self.power, self.returns = [], [], []
         return out
+
+
+class SettleRewards(BaseCallback):
+    """At each rollout's end, add a settling reward hook's terms to the buffer and recompute the advantages.
+
+    SB3 has computed the returns and GAE advantages from the per-step rewards by then; the hook's
+    ``(n_steps, n_envs)`` rewards are added to ``rollout_buffer.rewards`` and the advantages recomputed
+    with the same bootstrap values and dones (SB3 passes them to ``on_rollout_end`` as locals). The
+    per-step power it reports replaces the zeros that the steps logged in ``stats``.
+    """
+
+    def __init__(self, hook: Any, stats: EgoStats) -> None:
+        super().__init__()
+        self.hook, self.stats = hook, stats
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        buffer = self.model.rollout_buffer  # type: ignore[attr-defined]
+        rewards, power = self.hook.settle()
+        if rewards.shape != buffer.rewards.shape:
+            raise RuntimeError(f"settled rewards {rewards.shape} do not match the rollout buffer {buffer.rewards.shape}")
+        buffer.rewards += rewards.astype(buffer.rewards.dtype)
+        buffer.compute_returns_and_advantage(last_values=self.locals["values"], dones=self.locals["dones"])
+        if power is not None and power.size:
+            self.stats.power[-power.size :] = power.reshape(-1).tolist()

@@ -92,6 +92,26 @@ class TrainConfig(Strict):
         description="V_i in PRIM's power estimate and the adversary reward: the ego's PPO critic (the paper) "
         "or a task-only value net (Definition 1).",
     )
+    power_estimator: Literal["counterfactual", "exact"] = Field(
+        "counterfactual",
+        description="PRIM: how the power in its reward −λ·power is estimated: 'counterfactual', the paper's one "
+        "counterfactual step valued by V_i and the learned adversary (Alg. 2); or 'exact', the ground-truth 1-step "
+        "power of the current determinised policies at every visited state, rolled out to the episode end with "
+        "the branch engine of `prcli eval` (no adversary is trained; docs/methods.md).",
+    )
+    exact_power_fraction: float = Field(
+        1.0,
+        gt=0,
+        le=1,
+        description="power_estimator: exact only: the fraction of visited steps whose power is computed; each gets "
+        "−λ·power/fraction and the others 0, so the penalty is unbiased for every fraction (more variance below 1).",
+    )
+    lambda_ramp_steps: int = Field(
+        0,
+        ge=0,
+        description="PRIM: env steps per agent over which the penalty weight rises linearly from 0 to λ, so the "
+        "team learns the task before the penalty bites (0: λ from the start). Evaluations always use λ.",
+    )
     task_value_lambda: float = Field(
         0.0,
         ge=0,

@@ -4,6 +4,11 @@
 * a :class:`RewardHook` adds an intrinsic term to the ego's reward after it (PRIM's power penalty,
   the kitchens' training-only shaping).
 
+A reward hook may also *settle* its terms at the end of each PPO rollout instead of at every step: it
+returns 0 from ``intrinsic`` and has ``settle() -> (rewards, power)``, two ``(n_steps, n_envs)`` arrays
+that the trainer adds to the rollout buffer before the advantages are recomputed
+(:func:`settle_rollout`; PRIM's exact power values a whole rollout in one engine run).
+
 Every hook also has ``take_metrics() -> dict[str, float]``: counters since the last call, which the
 trainer logs per ego and iteration (e.g. SBPR's injected steps) without knowing the method.
 """
@@ -73,6 +78,28 @@ class SumOfRewardHooks:
     def take_metrics(self) -> dict[str, float]:
         return hook_metrics(*self.hooks)
 
+    @property
+    def settles(self) -> bool:
+        """Whether any of the hooks settles its reward at rollout end."""
+        return any(settles(h) for h in self.hooks)
+
+    def settle(self) -> tuple[np.ndarray, np.ndarray | None]:
+        rewards, power = None, None
+        for h in self.hooks:
+            if settles(h):
+                r, p = h.settle()  # type: ignore[attr-defined]
+                rewards = r if rewards is None else rewards + r
+                power = p if power is None else power
+        assert rewards is not None
+        return rewards, power
+
+
+def settles(hook: RewardHook | None) -> bool:
+    """Whether ``hook`` settles (part of) its reward at rollout end (``settle()``) rather than per step."""
+    if isinstance(hook, SumOfRewardHooks):
+        return hook.settles
+    return hook is not None and callable(getattr(hook, "settle", None))
+
 
 def combine(hooks: Sequence[RewardHook]) -> RewardHook | None:
     """One reward hook for several (None for none)."""
@@ -88,3 +115,11 @@ def hook_metrics(*hooks: ActionHook | RewardHook | None) -> dict[str, float]:
         if hook is not None:
             out.update(hook.take_metrics())
     return out
+
+
+def restore_step_counts(hook: RewardHook | None, steps: int) -> None:
+    """Set the step clock (``steps``: shaping anneal, penalty and λ ramps) of ``hook`` and its parts on resume."""
+    parts = hook.hooks if isinstance(hook, SumOfRewardHooks) else [hook]
+    for part in parts:
+        if part is not None and hasattr(part, "steps"):
+            part.steps = steps  # type: ignore[union-attr]

@@ -29,10 +29,10 @@ from prcli.games import Game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn, observe
 from prcli.io import atomic_write_json
 from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adversary_agreement
-from prcli.train.callbacks import EgoStats, EntropySchedule
+from prcli.train.callbacks import EgoStats, EntropySchedule, SettleRewards
 from prcli.train.config import PPOConfig, TrainConfig
 from prcli.train.ego_vec_env import EgoVecEnv
-from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics
+from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles
 from prcli.train.logs import AppendingCSVOutputFormat, truncate_progress
 from prcli.train.methods import EgoContext, get_method
 from prcli.train.model_files import refuse_slim
@@ -141,7 +141,8 @@ class AlternatingTrainer:
         if cfg.ablation.fixed_adversary_action is not None:
             for j in self.game.coplayers(ego):  # fail at construction, naming the bad action
                 game.action_index(j, cfg.ablation.fixed_adversary_action)
-        ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng)
+        actors = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
+        ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng, actors)
         action_hook, method_reward = self.method.hooks(ctx)
         rewards = [] if method_reward is None else [method_reward]
         if cfg.shaping > 0:
@@ -264,6 +265,8 @@ class AlternatingTrainer:
                 net.net.load_state_dict(torch.load(self.layout.task_value(self.game.agents[i], d)))
             self.iteration = int(state["iteration"])
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
+            for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
+                restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle/parse failure means a corrupt checkpoint
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
 
@@ -329,7 +332,10 @@ class AlternatingTrainer:
                 for model in models:
                     model.get_env().set_attr("dr_prob", p)  # type: ignore[union-attr]
             for i in self.learners:
-                callbacks: list[BaseCallback] = [schedules[i], self.stats[i]]
+                callbacks: list[BaseCallback] = [schedules[i]]
+                if settles(self.hooks[i][1]):  # before the stats, which log the rollout's power at its end
+                    callbacks.append(SettleRewards(self.hooks[i][1], self.stats[i]))
+                callbacks.append(self.stats[i])
                 if i in self.task_values:
                     callbacks.append(TaskValueTraining(self.task_values[i], cfg.task_value_lambda))
                 self.agents[i].learn(cfg.phase_steps, reset_num_timesteps=False, callback=callbacks)

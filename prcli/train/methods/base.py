@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
@@ -35,6 +35,7 @@ class EgoContext:
         adversaries: per co-player j, the actor that plays j against the ego (looked up at call time,
             so learned adversaries created after the env are seen).
         value: the continuation estimate ``V_ego`` (the ego's critic by default).
+        actors: every agent's current policy (looked up at call time, like ``adversaries``).
     """
 
     cfg: TrainConfig
@@ -44,6 +45,7 @@ class EgoContext:
     adversaries: Mapping[int, Actor]
     value: ValueFn
     rng: np.random.Generator
+    actors: Mapping[int, Actor] = field(default_factory=dict)
 
 
 class Method(ABC):

@@ -22,6 +22,10 @@ class Baseline(Method):
         ab = cfg.ablation
         if any([ab.no_adversary, ab.no_adversary_norm, ab.no_value_function, ab.fixed_adversary_action]):
             return ["ablation: the task-only baseline has no adversary or power estimate to ablate"]
+        if cfg.power_estimator != "counterfactual":
+            return ["power_estimator: applies to PRIM only (the task-only baseline estimates no power)"]
+        if cfg.lambda_ramp_steps:
+            return ["lambda_ramp_steps: applies to PRIM only (the task-only baseline has no penalty)"]
         return []
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:

@@ -1,7 +1,13 @@
-"""PRIM (Alg. 2): the ego's reward becomes ``r_task - λ·power_t`` with a Monte Carlo power estimate.
+"""PRIM (Alg. 2): the ego's reward becomes ``r_task - λ·power_t``, with one of two power estimators.
 
-**Where PRIM adds its reward**: :meth:`PrimPowerReward.intrinsic`, the reward hook of the ego's env;
-the power itself is :func:`prcli.exact.power.one_step_power` of the estimated values.
+* ``power_estimator: counterfactual`` (the paper): :class:`PrimPowerReward`, a Monte Carlo estimate from
+  one counterfactual simulator step and a value function, added at every step;
+* ``power_estimator: exact``: :class:`ExactPowerReward`, the ground-truth 1-step power of the current
+  (determinised) policies at every visited state, from the branch engine that ``prcli eval`` uses,
+  computed for a whole rollout at once when it ends and added to the rollout's rewards before PPO's
+  advantages are computed.
+
+The power itself is always :func:`prcli.exact.power.one_step_power` of the (estimated or exact) values.
 """
 
 from __future__ import annotations
@@ -12,13 +18,29 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from prcli.errors import check_lambda
+from prcli.evaluate.engine import continuation_values
 from prcli.exact.power import Aggregate, aggregate_power, one_step_power
 from prcli.games.actors import Actor, ValueFn, observe, sample_actions
+from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.methods.base import EgoContext, Method
 
 if TYPE_CHECKING:
+    from prcli.train.config import TrainConfig
     from prcli.train.ego_vec_env import EgoVecEnv
+
+
+class LambdaRamp:
+    """The penalty weight ``λ·min(1, steps / ramp_steps)`` (``ramp_steps`` 0: λ throughout); ``steps`` are the ego's env steps."""
+
+    def __init__(self, lam: float, ramp_steps: int = 0) -> None:
+        self.lam, self.ramp_steps = check_lambda(lam), ramp_steps
+        self.steps = 0  # restored from the ego's step count on resume (trainer.load_checkpoint)
+
+    def weight(self) -> float:
+        if self.ramp_steps <= 0:
+            return self.lam
+        return self.lam * min(1.0, self.steps / self.ramp_steps)
 
 
 class PrimPowerReward:
@@ -47,8 +69,10 @@ class PrimPowerReward:
         aggregate: Aggregate = "mean",
         *,
         greedy: bool = True,
+        ramp_steps: int = 0,
     ) -> None:
         self.lam = check_lambda(lam)
+        self.ramp = LambdaRamp(lam, ramp_steps)
         self.value, self.adversaries = value, adversaries
         self.coplayers = list(coplayers)
         self.gamma, self.rng, self.greedy = gamma, rng, greedy
@@ -94,10 +118,143 @@ class PrimPowerReward:
             offset += m * n
         power = aggregate_power(np.stack(powers, axis=1), self.aggregate)
         env.last_power = power
-        return -self.lam * power
+        lam = self.ramp.weight()
+        self.ramp.steps += n
+        return -lam * power
 
     def take_metrics(self) -> dict[str, float]:
         return {}
+
+    @property
+    def steps(self) -> int:
+        """The ego's env steps seen (the λ ramp's clock; the trainer restores it on resume)."""
+        return self.ramp.steps
+
+    @steps.setter
+    def steps(self, value: int) -> None:
+        self.ramp.steps = value
+
+
+class ExactPowerReward:
+    """``−λ·power_t`` with the exact power of every visited step under the current policies, settled at rollout end.
+
+    ``power_t = Q_i(s_t, a_t) − min_b Q_i(s_t, a_t with j's action replaced by b)`` for each co-player j
+    (aggregated over co-players), where ``a_t`` is the joint action the rollout took and
+    ``Q_i(s, a) = r_i(s, a) + V_i(s')`` continues with every agent's *current* policy determinised
+    (argmax) to the end of the episode, undiscounted. This is PRIM's estimate (Alg. 2: the instantiated
+    actions kept, only j's swapped) with the exact value in place of the critic and exhaustive search in
+    place of the adversary; at the determinised actions it is the tables' ground truth ``prcli eval``
+    computes for the state (the same branch engine). Conditioning on the ego's own action is what lets
+    the policy gradient credit the ego's choice at ``s_t`` with the exposure it creates.
+
+    Determinised rather than sampled continuations because that is the quantity the tables report, and
+    because with deterministic transitions each continuation is one path: exact, with no sampling noise
+    and no downward bias of a sampled ``min``. Sampled continuations would need many rollouts per branch.
+
+    Steps only record ``(t, s_t, a_t)`` and return 0; :meth:`settle` values the whole rollout's
+    counterfactual successors in one engine run (one batched forward per agent per time step, paths that
+    meet merged) and returns the rewards to add.
+
+    Args:
+        actors: every agent's current policy (looked up at call time).
+        fraction: value a random fraction of the steps, each carrying ``power / fraction`` (the others 0).
+        ramp_steps: the penalty weight rises linearly from 0 to λ over this many of the ego's env steps.
+    """
+
+    def __init__(
+        self,
+        lam: float,
+        game: Game,
+        ego: int,
+        actors: Mapping[int, Actor],
+        rng: np.random.Generator,
+        aggregate: Aggregate = "mean",
+        *,
+        fraction: float = 1.0,
+        ramp_steps: int = 0,
+    ) -> None:
+        if not 0 < fraction <= 1:
+            raise ValueError(f"fraction must be in (0, 1], got {fraction}")
+        self.lam = check_lambda(lam)
+        self.ramp = LambdaRamp(lam, ramp_steps)
+        self.game, self.ego, self.actors, self.rng = game, ego, actors, rng
+        self.aggregate: Aggregate = aggregate
+        self.fraction = fraction
+        self._steps: list[tuple[np.ndarray, list[Hashable], np.ndarray, float]] = []  # (t, states, joint, weight) per vector step
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        self._steps.append((np.array(env.t, dtype=int), list(states), np.array(joint, dtype=int), self.ramp.weight()))
+        self.ramp.steps += len(states)
+        env.last_power = np.zeros(len(states))  # known at rollout end (settle)
+        return np.zeros(len(states))
+
+    def power(self, times: np.ndarray, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
+        """``power_t`` of each step ``(t, s_t, a_t)`` (one engine run for all of them)."""
+        game, ego = self.game, self.ego
+        n = len(states)
+        if n == 0:
+            return np.zeros(0)
+        coplayers = game.coplayers(ego)
+        rows_s: list[Hashable] = []
+        rows_a: list[np.ndarray] = []
+        spans = []
+        for j in coplayers:
+            m = game.num_actions(j)
+            cands = np.repeat(joint[None], m, axis=0)  # (m, n, N): j's action replaced by each b
+            cands[:, :, j] = np.arange(m)[:, None]
+            rows_s.extend(list(states) * m)
+            rows_a.append(cands.reshape(m * n, -1))
+            spans.append(m)
+        nxt, rew = game.step_batch(rows_s, np.concatenate(rows_a), self.rng)
+        t_next = np.tile(times + 1, sum(spans))
+        values = continuation_values(game, self.actors, list(zip(t_next.tolist(), nxt, strict=True)), self.rng)
+        q = rew[:, ego] + values[:, ego]
+        per_j, offset = [], 0
+        for j, m in zip(coplayers, spans, strict=True):
+            qj = q[offset : offset + m * n].reshape(m, n).T  # (n, m)
+            per_j.append(one_step_power(qj[np.arange(n), joint[:, j]], qj))
+            offset += m * n
+        return aggregate_power(np.stack(per_j, axis=1), self.aggregate)
+
+    def settle(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(rewards, power)``, each ``(steps, n_envs)``, for the steps since the last call: ``−λ·power_t``, ``power_t``.
+
+        With ``fraction < 1`` a random subset of the steps (each with probability ``fraction``) is valued and
+        carries ``power_t / fraction``, the rest 0: unbiased for ``power_t``, at about ``fraction`` of the cost.
+        """
+        if not self._steps:
+            return np.zeros((0, 0)), np.zeros((0, 0))
+        steps, n = len(self._steps), len(self._steps[0][1])
+        times = np.concatenate([t for t, _, _, _ in self._steps])
+        states = [s for _, st, _, _ in self._steps for s in st]
+        joint = np.concatenate([a for _, _, a, _ in self._steps])
+        weights = np.array([w for _, _, _, w in self._steps])[:, None]
+        self._steps = []
+        power = np.zeros(len(states))
+        chosen = np.arange(len(states)) if self.fraction >= 1 else np.flatnonzero(self.rng.random(len(states)) < self.fraction)
+        if len(chosen):
+            power[chosen] = self.power(times[chosen], [states[k] for k in chosen], joint[chosen]) / self.fraction
+        power = power.reshape(steps, n)
+        return -weights * power, power
+
+    def take_metrics(self) -> dict[str, float]:
+        return {}
+
+    @property
+    def steps(self) -> int:
+        """The ego's env steps seen (the λ ramp's clock; the trainer restores it on resume)."""
+        return self.ramp.steps
+
+    @steps.setter
+    def steps(self, value: int) -> None:
+        self.ramp.steps = value
 
 
 class PRIM(Method):
@@ -106,10 +263,45 @@ class PRIM(Method):
     name = "prim"
     summary = "intrinsic reward −λ·power from counterfactual steps and a value function"
 
+    def check(self, cfg: TrainConfig) -> list[str]:
+        ab = cfg.ablation
+        if cfg.power_estimator != "exact" and cfg.exact_power_fraction != 1.0:
+            return ["exact_power_fraction: applies to power_estimator: exact only"]
+        if cfg.power_estimator == "exact" and (
+            ab.no_adversary or ab.no_adversary_norm or ab.no_value_function or ab.fixed_adversary_action or cfg.power_value != "critic"
+        ):
+            return [
+                "power_estimator: 'exact' uses neither an adversary nor a value function, so the ablations and "
+                "power_value do not apply to it"
+            ]
+        return []
+
+    def uses_adversary(self, cfg: TrainConfig) -> bool:
+        return cfg.power_estimator != "exact" and super().uses_adversary(cfg)
+
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
         cfg = ctx.cfg
+        if cfg.power_estimator == "exact":
+            return None, ExactPowerReward(
+                cfg.lam,
+                ctx.game,
+                ctx.ego,
+                ctx.actors,
+                ctx.rng,
+                cfg.aggregate,
+                fraction=cfg.exact_power_fraction,
+                ramp_steps=cfg.lambda_ramp_steps,
+            )
         adversaries = None if cfg.ablation.no_adversary else ctx.adversaries
         greedy = cfg.adversary_sampling == "greedy"
         return None, PrimPowerReward(
-            cfg.lam, ctx.value, adversaries, ctx.coplayers, cfg.ppo.gamma, ctx.rng, cfg.aggregate, greedy=greedy
+            cfg.lam,
+            ctx.value,
+            adversaries,
+            ctx.coplayers,
+            cfg.ppo.gamma,
+            ctx.rng,
+            cfg.aggregate,
+            greedy=greedy,
+            ramp_steps=cfg.lambda_ramp_steps,
         )

@@ -77,6 +77,10 @@ class SBPR(Method):
             problems.append(f"lambda: SBPR injects with probability p = λ, which must be <= 1, got {cfg.lam}")
         if cfg.ablation.no_value_function:
             problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
+        if cfg.power_estimator != "counterfactual":
+            problems.append("power_estimator: applies to PRIM only (SBPR estimates no power)")
+        if cfg.lambda_ramp_steps:
+            problems.append("lambda_ramp_steps: applies to PRIM only (SBPR's λ is an injection probability)")
         return problems
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
