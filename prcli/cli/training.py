@@ -101,6 +101,14 @@ def train_cmd(
     adversary_action: Annotated[
         str | None, typer.Option("--adversary-action", help="Ablation: a fixed-action adversary (e.g. INTERACT).")
     ] = None,
+    power_estimator: Annotated[
+        str | None,
+        typer.Option(
+            "--power-estimator",
+            help="PRIM: counterfactual (the paper: one counterfactual step, critic + learned adversary) | exact (the "
+            "ground-truth power of the current determinised policies; no adversary). Default: the config's (counterfactual).",
+        ),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM.
@@ -115,7 +123,10 @@ def train_cmd(
     from prcli.train.runs import resume_run, start_run
 
     if resume is not None:
-        given = [env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function, adversary_action]
+        given = [
+            env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function, adversary_action,
+            power_estimator,
+        ]  # fmt: skip
         if any(v is not None for v in given):
             raise PrcliError("--resume continues a run with its saved config; drop the other options")
         final = resume_run(resume, progress=progress)
@@ -139,6 +150,7 @@ def train_cmd(
                     "ablation.no_adversary_norm": no_adversary_norm,
                     "ablation.no_value_function": no_value_function,
                     "ablation.fixed_adversary_action": adversary_action,
+                    "power_estimator": power_estimator,
                 }
             ),
         )

@@ -143,7 +143,8 @@ def train_run_name(cfg: TrainConfig, config: Path | None) -> str:
         tag = ""
     else:
         tag = f"__{Path(config).stem}"
-    return f"{env}__{cfg.method}{tag}__lam{cfg.lam:g}__seed{cfg.seed}"
+    method = cfg.method if cfg.power_estimator == "counterfactual" else f"{cfg.method}-{cfg.power_estimator}"
+    return f"{env}__{method}{tag}__lam{cfg.lam:g}__seed{cfg.seed}"
 
 
 def load_run_config(run_dir: Path) -> TrainConfig:
