@@ -196,3 +196,56 @@ def test_bad_estimator_options_name_the_problem(over: dict, match: str) -> None:
 
     with pytest.raises(PrcliError, match=match):
         load_config(ASSETS / "tiny.yaml", over)
+
+
+def test_distilled_labels_are_the_branch_engines_and_the_net_learns_them() -> None:
+    """The distilled estimator's labels are exact (the branch engine's) and its network fits them."""
+    from prcli.train.methods.prim import DistilledPowerReward
+    from prcli.train.power_net import PowerNet
+
+    game, actors, states, truth = _kitchen()
+    joint = _greedy(actors, game, states)
+    net = PowerNet(game, 1, [64, 64], seed=0)
+    hook = DistilledPowerReward(0.25, game, 1, actors, np.random.default_rng(0), fraction=0.5, net=net)
+    _feed(hook, game, states, joint)
+    rewards, power = hook.settle()
+    labelled = np.random.default_rng(0).random(len(states)) < 0.5  # the hook's first draw: which steps get labels
+    assert len(net.y) == labelled.sum() and 0.3 * len(states) < len(net.y) < 0.7 * len(states)
+    # every label is the ground truth of its step, and a labelled step's power is its label
+    np.testing.assert_allclose(net.y, truth[labelled, 1], atol=1e-5)  # float32 replay
+    np.testing.assert_allclose(power[labelled, 0], truth[labelled, 1], atol=1e-9)
+    assert (power >= 0).all()
+    np.testing.assert_allclose(rewards, -0.25 * power, atol=1e-12)
+    # with every step labelled, repeated fitting drives the predictions to the exact power
+    full = PowerNet(game, 1, [64, 64], seed=0, epochs=1, batch=32)
+    for _ in range(300):
+        full.add_and_fit([], joint[:0], np.zeros(0)) if full.y.size else full.add_and_fit(states, joint, truth[:, 1])
+    pred = full.predict(states, joint)
+    assert np.corrcoef(pred, truth[:, 1])[0, 1] > 0.95
+
+
+def test_distilled_net_and_ramp_clocks_survive_a_resume(tmp_path: Path) -> None:
+    import torch
+
+    from prcli.train.hooks import stateful_part
+    from prcli.train.trainer import AlternatingTrainer
+
+    cfg = load_config(
+        ASSETS / "kitchen_2it.yaml",
+        {"method": "prim", "power_estimator": "distilled", "exact_power_fraction": 0.2, "lambda_ramp_steps": 2000},
+    )
+    second_cfg = cfg
+    run2 = tmp_path / "run2"
+    t = AlternatingTrainer(second_cfg, run2, progress=False)
+    t.train()  # 2 iterations, checkpointed after each
+    part = stateful_part(t.hooks[0][1])
+    assert part is not None and len(part.net.y) > 0  # type: ignore[attr-defined]
+    resumed = AlternatingTrainer(second_cfg, run2, progress=False)
+    resumed.load_checkpoint()
+    got = stateful_part(resumed.hooks[0][1])
+    for a, b in zip(part.net.net.state_dict().values(), got.net.net.state_dict().values(), strict=True):  # type: ignore[attr-defined]
+        assert torch.equal(a, b)
+    np.testing.assert_array_equal(part.net.y, got.net.y)  # type: ignore[attr-defined]
+    steps = int(resumed.agents[0].num_timesteps)
+    assert steps == 840 and all(h.steps == steps for h in resumed.hooks[0][1].hooks)  # type: ignore[union-attr]
+    assert got.ramp.weight() == pytest.approx(0.25 * 840 / 2000)  # type: ignore[attr-defined]

@@ -92,19 +92,21 @@ class TrainConfig(Strict):
         description="V_i in PRIM's power estimate and the adversary reward: the ego's PPO critic (the paper) "
         "or a task-only value net (Definition 1).",
     )
-    power_estimator: Literal["counterfactual", "exact"] = Field(
+    power_estimator: Literal["counterfactual", "exact", "distilled"] = Field(
         "counterfactual",
         description="PRIM: how the power in its reward −λ·power is estimated: 'counterfactual', the paper's one "
         "counterfactual step valued by V_i and the learned adversary (Alg. 2); or 'exact', the ground-truth 1-step "
         "power of the current determinised policies at every visited state, rolled out to the episode end with "
-        "the branch engine of `prcli eval` (no adversary is trained; docs/methods.md).",
+        "the branch engine of `prcli eval` (no adversary is trained; docs/methods.md); or 'distilled', a power "
+        "network trained on exact labels of a fraction (exact_power_fraction) of the visited steps.",
     )
     exact_power_fraction: float = Field(
         1.0,
         gt=0,
         le=1,
-        description="power_estimator: exact only: the fraction of visited steps whose power is computed; each gets "
-        "−λ·power/fraction and the others 0, so the penalty is unbiased for every fraction (more variance below 1).",
+        description="power_estimator: exact or distilled: the fraction of visited steps whose power is computed exactly. "
+        "exact: each gets −λ·power/fraction and the others 0, so the penalty is unbiased for every fraction (more "
+        "variance below 1); distilled: the labels of the power network, which predicts the other steps.",
     )
     lambda_ramp_steps: int = Field(
         0,

@@ -123,3 +123,10 @@ def restore_step_counts(hook: RewardHook | None, steps: int) -> None:
     for part in parts:
         if part is not None and hasattr(part, "steps"):
             part.steps = steps  # type: ignore[union-attr]
+
+
+def stateful_part(hook: RewardHook | None) -> object | None:
+    """The part of ``hook`` with a checkpointed state (``state_dict``/``load_state_dict``), or None."""
+    parts = hook.hooks if isinstance(hook, SumOfRewardHooks) else [hook]
+    found = [p for p in parts if p is not None and callable(getattr(p, "state_dict", None))]
+    return found[0] if found else None

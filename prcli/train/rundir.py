@@ -5,7 +5,8 @@ A run directory written by ``prcli train`` (or a sweep) holds::
     config.yaml         the resolved TrainConfig (``lambda`` spelled out); its presence makes it a run
     models/             the last checkpoint, swapped in atomically (models.tmp → models, models.old kept
                         for the instant between the two renames): agent_<agent>.zip,
-                        adversary_<coplayer>_vs_<ego>.zip, task_value_<agent>.pt, state.json
+                        adversary_<coplayer>_vs_<ego>.zip, task_value_<agent>.pt, reward_state_<agent>.pt
+                        (a stateful reward hook's state: PRIM's distilled power net), state.json
     logs/<model>/       SB3's progress.csv and TensorBoard events, one directory per model
     metrics.jsonl       one row per iteration (training returns, power estimates, evaluations, timing)
     eval.json           the final ground-truth evaluation; its presence makes the run finished
@@ -91,6 +92,10 @@ class RunDir:
     def task_value(self, agent: str, models: Path | None = None) -> Path:
         """A task-value net's weights (``power_value: task``)."""
         return (models or self.models) / f"task_value_{agent}.pt"
+
+    def reward_state(self, agent: str, models: Path | None = None) -> Path:
+        """A stateful reward hook's state (``power_estimator: distilled``: the power net and its replay)."""
+        return (models or self.models) / f"reward_state_{agent}.pt"
 
     def state(self, models: Path | None = None) -> Path:
         """The trainer state of a checkpoint (iteration, step counts, elapsed time)."""

@@ -32,7 +32,7 @@ from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adv
 from prcli.train.callbacks import EgoStats, EntropySchedule, SettleRewards
 from prcli.train.config import PPOConfig, TrainConfig
 from prcli.train.ego_vec_env import EgoVecEnv
-from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles
+from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles, stateful_part
 from prcli.train.logs import AppendingCSVOutputFormat, truncate_progress
 from prcli.train.methods import EgoContext, get_method
 from prcli.train.model_files import refuse_slim
@@ -233,6 +233,9 @@ class AlternatingTrainer:
         }
         for i, net in self.task_values.items():
             torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
+        for i in self.learners:
+            if (part := stateful_part(self.hooks[i][1])) is not None:
+                torch.save(part.state_dict(), self.layout.reward_state(self.game.agents[i], tmp))  # type: ignore[attr-defined]
         self.layout.state(tmp).write_text(json.dumps(state, indent=2))
         if final.exists():
             final.rename(old)
@@ -267,6 +270,9 @@ class AlternatingTrainer:
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
             for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
                 restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
+                if (part := stateful_part(self.hooks[i][1])) is not None:
+                    state_path = self.layout.reward_state(self.game.agents[i], d)
+                    part.load_state_dict(torch.load(state_path, weights_only=False))  # type: ignore[attr-defined]
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle/parse failure means a corrupt checkpoint
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
 

@@ -13,7 +13,7 @@ The power itself is always :func:`prcli.exact.power.one_step_power` of the (esti
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from prcli.exact.power import Aggregate, aggregate_power, one_step_power
 from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
+from prcli.train.power_net import PowerNet
 from prcli.train.methods.base import EgoContext, Method
 
 if TYPE_CHECKING:
@@ -257,6 +258,47 @@ class ExactPowerReward:
         self.ramp.steps = value
 
 
+class DistilledPowerReward(ExactPowerReward):
+    """``−λ·P̂_i(s_t, a_t)`` from a power network distilled from exact labels on a fraction of the steps.
+
+    At each rollout's end a random ``fraction`` of its steps is valued exactly (:meth:`ExactPowerReward.power`,
+    the labels); the network (:class:`prcli.train.power_net.PowerNet`) adds them to its replay and regresses,
+    then predicts the power of every other step. A labelled step keeps its exact label. The cost is the
+    exact estimator's times ``fraction``, plus one small regression per rollout.
+    """
+
+    def __init__(self, *args: Any, net: PowerNet, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.net = net
+
+    def settle(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self._steps:
+            return np.zeros((0, 0)), np.zeros((0, 0))
+        steps, n = len(self._steps), len(self._steps[0][1])
+        times = np.concatenate([t for t, _, _, _ in self._steps])
+        states = [s for _, st, _, _ in self._steps for s in st]
+        joint = np.concatenate([a for _, _, a, _ in self._steps])
+        weights = np.array([w for _, _, _, w in self._steps])[:, None]
+        self._steps = []
+        labelled = self.rng.random(len(states)) < self.fraction
+        chosen = np.flatnonzero(labelled)
+        labels = self.power(times[chosen], [states[k] for k in chosen], joint[chosen])
+        self.net.add_and_fit([states[k] for k in chosen], joint[chosen], labels)
+        power = self.net.predict(states, joint)
+        power[chosen] = labels
+        power = power.reshape(steps, n)
+        return -weights * power, power
+
+    def take_metrics(self) -> dict[str, float]:
+        return {"power_net/loss": self.net.last_loss}
+
+    def state_dict(self) -> dict[str, Any]:
+        return self.net.state_dict()
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.net.load_state_dict(state)
+
+
 class PRIM(Method):
     """Power regularisation via intrinsic motivation (Alg. 2): reward ``r − λ·power`` from counterfactual steps."""
 
@@ -265,33 +307,29 @@ class PRIM(Method):
 
     def check(self, cfg: TrainConfig) -> list[str]:
         ab = cfg.ablation
-        if cfg.power_estimator != "exact" and cfg.exact_power_fraction != 1.0:
-            return ["exact_power_fraction: applies to power_estimator: exact only"]
-        if cfg.power_estimator == "exact" and (
+        if cfg.power_estimator == "counterfactual" and cfg.exact_power_fraction != 1.0:
+            return ["exact_power_fraction: applies to power_estimator: exact or distilled only"]
+        if cfg.power_estimator != "counterfactual" and (
             ab.no_adversary or ab.no_adversary_norm or ab.no_value_function or ab.fixed_adversary_action or cfg.power_value != "critic"
         ):
             return [
-                "power_estimator: 'exact' uses neither an adversary nor a value function, so the ablations and "
-                "power_value do not apply to it"
+                f"power_estimator: {cfg.power_estimator!r} uses neither an adversary nor a value function, so the "
+                "ablations and power_value do not apply to it"
             ]
         return []
 
     def uses_adversary(self, cfg: TrainConfig) -> bool:
-        return cfg.power_estimator != "exact" and super().uses_adversary(cfg)
+        return cfg.power_estimator == "counterfactual" and super().uses_adversary(cfg)
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
         cfg = ctx.cfg
-        if cfg.power_estimator == "exact":
-            return None, ExactPowerReward(
-                cfg.lam,
-                ctx.game,
-                ctx.ego,
-                ctx.actors,
-                ctx.rng,
-                cfg.aggregate,
-                fraction=cfg.exact_power_fraction,
-                ramp_steps=cfg.lambda_ramp_steps,
-            )
+        if cfg.power_estimator != "counterfactual":
+            args = (cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate)
+            kw = {"fraction": cfg.exact_power_fraction, "ramp_steps": cfg.lambda_ramp_steps}
+            if cfg.power_estimator == "exact":
+                return None, ExactPowerReward(*args, **kw)
+            net = PowerNet(ctx.game, ctx.ego, cfg.network.hidden, seed=cfg.seed + 7 * ctx.ego)
+            return None, DistilledPowerReward(*args, net=net, **kw)
         adversaries = None if cfg.ablation.no_adversary else ctx.adversaries
         greedy = cfg.adversary_sampling == "greedy"
         return None, PrimPowerReward(
