@@ -97,6 +97,42 @@ def test_malformed_game_files_name_the_problem(tmp_path: Path, text: str, match:
         load_game(_write(tmp_path, text))
 
 
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (GOOD + "horizn = 3\n", r"unknown key 'horizn'; expected one of \['actions', 'name', 'on_policy', 'payoffs'"),
+        (GOOD.replace("payoffs", "payofs"), r"unknown key 'payofs'; expected one of"),
+        (GOOD.replace("actions", "actionz"), r"unknown key 'actionz'.*'actions' must be a list"),
+        (GOOD + "a = 1\nb = 2\n", r"unknown keys \['a', 'b'\]; expected one of \[[^]]*\]$"),  # the list once
+    ],
+)
+def test_toml_games_reject_unknown_keys(tmp_path: Path, text: str, match: str) -> None:
+    """As configs and layouts do: a stray key is named, not silently ignored (issue 22, 1)."""
+    with pytest.raises(GameFileError, match=match):
+        load_game(_write(tmp_path, text))
+
+
+def test_unknown_keys_in_coin_and_markov_files_are_named(tmp_path: Path) -> None:
+    coin = (ROOT / "envs" / "coin_division.toml").read_text() + "coinz = 5\n"
+    with pytest.raises(GameFileError, match=r"unknown key 'coinz'; expected one of \['accept_prob', 'bins'"):
+        load_game(_write(tmp_path, coin))
+    markov = (ROOT / "envs" / "two_step_trust.toml").read_text()
+    with pytest.raises(GameFileError, match=r"unknown key 'horizn'"):
+        load_game(_write(tmp_path, markov + "horizn = 2\n"))
+    entry = markov.replace('next = { joint = 1.0 }\nrewards = [0, 0]', 'next = { joint = 1.0 }\nrewards = [0, 0]\nrewardz = 1', 1)
+    with pytest.raises(GameFileError, match=r"transition\[0\]: unknown key 'rewardz'; expected one of \['actions', 'next'"):
+        load_game(_write(tmp_path, entry))
+
+
+def test_the_cli_check_of_a_game_file_with_a_stray_key_is_one_line_exit_2(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from prcli.cli import app
+
+    result = CliRunner().invoke(app, ["check", str(_write(tmp_path, GOOD + "horizn = 3\n"))])
+    assert result.exit_code == 2 and "unknown key 'horizn'" in result.stderr and "Traceback" not in result.output
+
+
 def test_malformed_coin_file(tmp_path: Path) -> None:
     text = (ROOT / "envs" / "coin_division.toml").read_text().replace("accept_prob = 0.9", "accept_prob = 1.5")
     with pytest.raises(GameFileError, match=r"accept_prob: expected a probability in \[0, 1\], got 1.5"):

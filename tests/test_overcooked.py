@@ -410,7 +410,9 @@ def test_layout_by_path_and_defaults(tmp_path: Path) -> None:
         ({**GOOD, "horizon": -1, "cook_time": 0}, r"horizon: expected an integer >= 1, got -1; cook_time: expected"),
         ({**GOOD, "delivery_reward": 0}, r"delivery_reward: expected a number > 0, got 0"),
         ({**GOOD, "explosion_penalty": 5}, r"explosion_penalty: expected a number <= 0"),
-        ({**GOOD, "horizn": 5}, r"horizn: unknown key; expected one of"),
+        ({**GOOD, "horizn": 5}, r"unknown key 'horizn'; expected one of"),
+        # every stray key in one clause, the expected keys listed once (issue 22, 12)
+        ({**GOOD, "horizn": 5, "cooktime": 1}, r"unknown keys \['horizn', 'cooktime'\]; expected one of \[[^]]*\]$"),
         ({**GOOD, "grid": "XOXX\nD1 P\nXPSX\nD2 P\nXT3X"}, r"grid: expected exactly the two chefs"),
         ({**GOOD, "grid": "XOXX\nD1 P\nXPSX\nD2 P\nXTX"}, r"grid: Ragged grid"),
         ({**GOOD, "grid": 5}, r"grid: expected a string"),

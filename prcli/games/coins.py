@@ -17,11 +17,11 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from prcli.errors import GameFileError
+from prcli.errors import GameFileError, unknown_keys
 from prcli.games.base import JointAction, OneShotGame, Outcome
 from prcli.games.matrix import END
 
@@ -33,6 +33,11 @@ def allocations(coins: int, bins: int) -> list[tuple[int, ...]]:
 
 class CoinDivisionGame(OneShotGame):
     """The divider allocates coins over bins; accepters can veto the bins they belong to."""
+
+    #: the keys of a ``type = "coin_division"`` file (envs/README.md); any other is an error
+    SPEC_KEYS: ClassVar[frozenset[str]] = frozenset(
+        {"type", "name", "version", "players", "divider", "coins", "bins", "accept_prob"}
+    )
 
     def __init__(
         self,
@@ -66,10 +71,11 @@ class CoinDivisionGame(OneShotGame):
     @classmethod
     def from_spec(cls, name: str, spec: Mapping[str, Any]) -> CoinDivisionGame:
         """Build from a parsed game file, collecting every problem into one :class:`GameFileError`."""
-        problems: list[str] = []
+        problems = unknown_keys(spec, cls.SPEC_KEYS)
         agents = spec.get("players")
         if not isinstance(agents, list) or len(agents) < 2 or not all(isinstance(a, str) for a in agents):
-            raise GameFileError(f"{name}: 'players' must list at least 2 player names, got {agents!r}")
+            problems.append(f"'players' must list at least 2 player names, got {agents!r}")
+            raise GameFileError(f"{name}: " + "; ".join(problems))
         if len(set(agents)) != len(agents):
             problems.append(f"players: duplicate names in {agents}")
         divider = spec.get("divider", agents[0])

@@ -13,11 +13,11 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any, cast
+from typing import Any, ClassVar, cast
 
 import numpy as np
 
-from prcli.errors import GameFileError
+from prcli.errors import GameFileError, unknown_keys
 from prcli.games.base import Game, JointAction, Outcome
 
 
@@ -31,6 +31,11 @@ class MarkovGame(Game):
     """
 
     supports_random_states = True
+    #: the keys of a ``type = "markov"`` file and of its ``[[transition]]`` entries (envs/README.md)
+    SPEC_KEYS: ClassVar[frozenset[str]] = frozenset(
+        {"type", "name", "version", "players", "states", "actions", "horizon", "initial", "transition"}
+    )
+    ENTRY_KEYS: ClassVar[frozenset[str]] = frozenset({"state", "actions", "next", "rewards"})
 
     def __init__(
         self,
@@ -60,15 +65,17 @@ class MarkovGame(Game):
     @classmethod
     def from_spec(cls, name: str, spec: Mapping[str, Any]) -> MarkovGame:
         """Build from a parsed game file (see ``envs/README.md``), reporting every problem at once."""
-        problems: list[str] = []
+        problems = unknown_keys(spec, cls.SPEC_KEYS)
         agents = spec.get("players")
         states = spec.get("states")
         actions_spec = spec.get("actions")
         horizon = spec.get("horizon")
         if not (isinstance(agents, list) and agents and isinstance(states, list) and states):
-            raise GameFileError(f"{name}: a markov game needs non-empty 'players' and 'states' lists")
+            problems.append("a markov game needs non-empty 'players' and 'states' lists")
+            raise GameFileError(f"{name}: " + "; ".join(problems))
         if not isinstance(actions_spec, Mapping) or any(not isinstance(actions_spec.get(a), list) for a in agents):
-            raise GameFileError(f"{name}: 'actions' must be a table with a list of action names per player")
+            problems.append("'actions' must be a table with a list of action names per player")
+            raise GameFileError(f"{name}: " + "; ".join(problems))
         actions = [list(actions_spec[a]) for a in agents]
         for a, acts in zip(agents, actions, strict=True):
             if len(set(acts)) != len(acts) or not acts:
@@ -111,6 +118,10 @@ class MarkovGame(Game):
         problems: list[str],
     ) -> None:
         where = f"transition[{k}]"
+        if not isinstance(entry, Mapping):
+            problems.append(f"{where}: expected a table (state, actions, next, rewards), got {entry!r}")
+            return
+        problems.extend(unknown_keys(entry, MarkovGame.ENTRY_KEYS, where))
         s, joint, nxt, rew = entry.get("state"), entry.get("actions"), entry.get("next"), entry.get("rewards")
         if s not in states:
             problems.append(f"{where}.state: unknown state {s!r}; expected one of {states}")

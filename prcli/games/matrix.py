@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from prcli.errors import GameFileError
+from prcli.errors import GameFileError, unknown_keys
 from prcli.games.base import JointAction, OneShotGame, Outcome
 
 START, END = OneShotGame.START, OneShotGame.END
@@ -57,6 +57,9 @@ class MatrixGame(OneShotGame):
         on_policy: per player, the co-player behaviour assumed by ``prcli solve`` (defaults to uniform).
     """
 
+    #: the keys of a ``type = "matrix"`` file (envs/README.md); any other is an error
+    SPEC_KEYS: ClassVar[frozenset[str]] = frozenset({"type", "name", "version", "players", "actions", "payoffs", "on_policy"})
+
     def __init__(
         self,
         name: str,
@@ -76,17 +79,19 @@ class MatrixGame(OneShotGame):
     @classmethod
     def from_spec(cls, name: str, spec: Mapping[str, Any]) -> MatrixGame:
         """Build from a parsed game file, collecting every problem into one :class:`GameFileError`."""
-        problems: list[str] = []
+        problems = unknown_keys(spec, cls.SPEC_KEYS)
         agents = tuple(spec.get("players", ["player_0", "player_1"]))
         if len(agents) != 2:
-            raise GameFileError(f"{name}: a matrix game has exactly 2 players, got {len(agents)}: {list(agents)}")
+            problems.append(f"a matrix game has exactly 2 players, got {len(agents)}: {list(agents)}")
+            raise GameFileError(f"{name}: " + "; ".join(problems))
         raw_actions = spec.get("actions")
         if isinstance(raw_actions, list):
             per_player: list[Any] = [raw_actions, raw_actions]
         elif isinstance(raw_actions, Mapping):
             per_player = [raw_actions.get(a) for a in agents]
         else:
-            raise GameFileError(f"{name}: 'actions' must be a list of names or a table per player")
+            problems.append("'actions' must be a list of names or a table per player")
+            raise GameFileError(f"{name}: " + "; ".join(problems))
         actions: list[tuple[str, ...]] = []
         for agent, acts in zip(agents, per_player, strict=True):
             if not isinstance(acts, list) or not acts or not all(isinstance(a, str) for a in acts):

@@ -8,7 +8,7 @@ from typing import Any, cast
 
 from overcooked.mdp.overcooked_mdp import OvercookedGridworld
 
-from prcli.errors import GameFileError
+from prcli.errors import GameFileError, unknown_keys
 from prcli.games.overcooked.state import DEFAULT_ORDERS, INGREDIENTS
 
 SPEC_KEYS = frozenset("type name version grid horizon cook_time delivery_reward explosion_penalty start_all_orders".split())
@@ -23,7 +23,7 @@ def parse_spec(name: str, spec: Mapping[str, Any]) -> dict[str, Any]:
     Raises:
         GameFileError: naming every problem at once.
     """
-    problems = [f"{k}: unknown key; expected one of {sorted(SPEC_KEYS)}" for k in spec if k not in SPEC_KEYS]
+    problems = unknown_keys(spec, SPEC_KEYS)  # every stray key in one clause, the expected list once
     grid = spec.get("grid")
     rows: list[str] = []
     if not isinstance(grid, str):
