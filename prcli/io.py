@@ -21,12 +21,44 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 #: (temporary file, target) pairs held back by an active :func:`no_clobber` block
 _STAGED: contextvars.ContextVar[list[tuple[Path, Path]] | None] = contextvars.ContextVar("prcli_staged", default=None)
+#: the targets whose last write in this process found the same content there and left the file as it was
+_UNCHANGED: set[Path] = set()
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+#: the mode of every file written here: what ``open()`` would give (0644 under the usual umask 022), never
+#: ``mkstemp``'s private 0600, so that results are readable by whoever the directory is shared with
+FILE_MODE = 0o666 & ~_umask()
+
+
+def _same_content(a: Path, b: Path) -> bool:
+    try:
+        return a.stat().st_size == b.stat().st_size and a.read_bytes() == b.read_bytes()
+    except OSError:
+        return False
+
+
+def _settle(tmp: Path, path: Path) -> None:
+    """Move ``tmp`` onto ``path``, or drop it if ``path`` already holds the same bytes (its mtime is kept)."""
+    if path.is_file() and _same_content(tmp, path):
+        tmp.unlink(missing_ok=True)
+        _UNCHANGED.add(path.absolute())
+        return
+    os.replace(tmp, path)
+    _UNCHANGED.discard(path.absolute())
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
     """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it into place.
 
-    Inside a :func:`no_clobber` block the rename waits for the end of the block.
+    The file gets :data:`FILE_MODE`. A target that already holds the same content is left untouched
+    (:func:`wrote` then says "unchanged"). Inside a :func:`no_clobber` block the rename waits for the
+    end of the block.
     """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
@@ -35,14 +67,28 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
     staged = _STAGED.get()
     try:
         write(tmp)
+        os.chmod(tmp, FILE_MODE)
         if staged is not None:
             staged.append((tmp, path))
             return path
-        os.replace(tmp, path)
+        _settle(tmp, path)
     finally:
         if staged is None or (tmp, path) not in staged:
             tmp.unlink(missing_ok=True)
     return path
+
+
+def unchanged(path: Path) -> bool:
+    """Whether the last :func:`atomic_write` of ``path`` in this process found the same content there."""
+    return Path(path).absolute() in _UNCHANGED
+
+
+def wrote(path: Path, what: str | None = None) -> str:
+    """``"wrote PATH"``, or ``"unchanged PATH"`` when its last :func:`atomic_write` found the same content there.
+
+    ``what`` replaces the path in the message (e.g. several files named by one of them).
+    """
+    return f"{'unchanged' if unchanged(path) else 'wrote'} {what or path}"
 
 
 @contextmanager
@@ -75,10 +121,7 @@ def no_clobber(force: bool = False, hint: str = "write elsewhere with --out") ->
             f"{conflicts[0]} exists with different content{more}; nothing written: {hint}, or pass --force to replace it"
         )
     for tmp, dst in staged:
-        if dst.is_file() and dst.read_bytes() == tmp.read_bytes():
-            tmp.unlink(missing_ok=True)
-        else:
-            os.replace(tmp, dst)
+        _settle(tmp, dst)
 
 
 def atomic_write_text(path: Path, text: str) -> Path:

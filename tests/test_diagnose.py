@@ -197,7 +197,7 @@ def test_figure_is_written_atomically_and_not_overwritten_without_force(runs: di
     assert first.exit_code == 0, first.output
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f"wrote {fig}" in first.stdout
     again = runner.invoke(app, ["diagnose", str(runs["prim"]), "--samples", "4", "--out", str(fig)])
-    assert again.exit_code == 0 and "up to date" in again.stdout
+    assert again.exit_code == 0 and f"unchanged {fig}" in again.stdout and "wrote" not in again.stdout
     fig.write_bytes(b"another figure")
     refused = runner.invoke(app, ["diagnose", str(runs["prim"]), "--samples", "4", "--out", str(fig)])
     assert refused.exit_code == 2 and "--force" in refused.stderr

@@ -59,16 +59,14 @@ def diagnose_cmd(
 
 def _write_figure(out: Path, png: bytes, *, force: bool) -> str:
     """Write ``png`` atomically; an existing different file is an error unless ``force`` (:func:`prcli.io.no_clobber`)."""
-    from prcli.io import atomic_write, no_clobber
+    from prcli.io import atomic_write, no_clobber, wrote
 
-    if out.is_file() and out.read_bytes() == png:
-        return f"{out} is up to date"
     def write(tmp: Path) -> None:
         tmp.write_bytes(png)
 
     with no_clobber(force, hint="choose another --out"):
         atomic_write(out, write)
-    return f"wrote {out}"
+    return wrote(out)
 
 
 def _fmt(x: Any) -> str:

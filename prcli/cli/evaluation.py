@@ -134,7 +134,9 @@ def render_cmd(
         f"{summary['steps']} frames, task return {summary['task_return']:g}, power {summary['power_total']}; "
         f"peak power at step {summary['peak_power_step']}: {summary['peak_state']}"
     )
-    console.print(f"wrote {out}/episode.gif, {out}/frame_*.png, {out}/power.json")
+    from prcli.io import wrote
+
+    console.print(wrote(out / "episode.gif", f"{out}/episode.gif, {out}/frame_*.png, {out}/power.json"), highlight=False)
 
 
 @boundary

@@ -131,7 +131,7 @@ def plot_payoffs_cmd(
     from prcli.exact.power import check_aggregate
     from prcli.exact.solve import solve
     from prcli.games import load_game
-    from prcli.io import no_clobber
+    from prcli.io import no_clobber, wrote
     from prcli.report.payoff_plots import plot_payoffs
 
     g = load_game(game)
@@ -139,4 +139,4 @@ def plot_payoffs_cmd(
     with no_clobber(force):
         paths = plot_payoffs(sol, out, g)
     for path in paths:
-        console.print(f"wrote {path}")
+        console.print(wrote(path), highlight=False)

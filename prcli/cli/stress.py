@@ -83,7 +83,9 @@ def _stress(
         return
     _print_table(res)
     if out is not None:
-        console.print(f"wrote {out}")
+        from prcli.io import wrote
+
+        console.print(wrote(out), highlight=False)
 
 
 def _load_runs(
@@ -165,14 +167,14 @@ def stress_table_cmd(
     force: ForceOpt = False,
 ) -> None:
     """Tabulate stress results: rows = policies (methods), columns = fault models."""
-    from prcli.io import atomic_write_text, no_clobber
+    from prcli.io import atomic_write_text, no_clobber, wrote
     from prcli.report.stress_tables import load_results, stress_markdown
 
     loaded = load_results(results)
     command = "prcli stress-table " + " ".join(str(p) for p in results) + f" --out {out}"
     with no_clobber(force):
         atomic_write_text(out, stress_markdown(loaded, command))
-    console.print(f"wrote {out}")
+    console.print(wrote(out), highlight=False)
 
 
 @boundary
@@ -182,9 +184,9 @@ def plot_stress_cmd(
     force: ForceOpt = False,
 ) -> None:
     """Ego return vs random-fault probability q and vs adversarial deviation length k, one line per policy."""
-    from prcli.io import no_clobber
+    from prcli.io import no_clobber, wrote
     from prcli.report.stress_tables import load_results, plot_stress
 
     with no_clobber(force):
         path = plot_stress(load_results(results), out)
-    console.print(f"wrote {path}")
+    console.print(wrote(path), highlight=False)

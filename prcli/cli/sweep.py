@@ -249,7 +249,7 @@ def table_cmd(
     never replaced without --force (so `results/tables`, the committed Tables 4 and 5, stays as it is
     unless you ask: `prcli table results/sweeps/table4_close_pot_far_pot --reference paper --out results/tables`).
     """
-    from prcli.io import no_clobber
+    from prcli.io import no_clobber, wrote
     from prcli.report.run_index import default_results_dirs, find_runs, group_rows
     from prcli.report.tables import build_table, to_markdown, write_tables
 
@@ -269,7 +269,7 @@ def table_cmd(
     for t in tables:
         sys.stdout.write(to_markdown(t, decimals) + "\n")  # data: never wrapped to the terminal's width
     for p in paths:
-        console.print(f"wrote {p}", highlight=False, soft_wrap=True)
+        console.print(wrote(p), highlight=False, soft_wrap=True)
 
 
 def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> tuple[str, Any]:
@@ -293,7 +293,7 @@ def plot_curves_cmd(
     force: ForceOpt = False,
 ) -> None:
     """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c)."""
-    from prcli.io import no_clobber
+    from prcli.io import no_clobber, wrote
     from prcli.report.run_index import find_runs, group_rows
     from prcli.report.training_plots import plot_curves, select_rows
 
@@ -302,7 +302,7 @@ def plot_curves_cmd(
     suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
     with no_clobber(force):
         path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
-    console.print(f"wrote {path}", highlight=False)
+    console.print(wrote(path), highlight=False)
 
 
 def plot_adversary_cmd(
@@ -313,7 +313,7 @@ def plot_adversary_cmd(
     force: ForceOpt = False,
 ) -> None:
     """Adversary convergence (Fig 4c): P(worst action) at a probe state vs steps, mean ± std over seeds."""
-    from prcli.io import no_clobber
+    from prcli.io import no_clobber, wrote
     from prcli.report.run_index import find_runs, group_rows
     from prcli.report.training_plots import plot_probe, select_rows
 
@@ -321,4 +321,4 @@ def plot_adversary_cmd(
     default = Path("results/figures") / f"{game}_adversary_{probe}.png"
     with no_clobber(force):
         path = plot_probe(game, select_rows(groups, rows), probe, out if out is not None else default)
-    console.print(f"wrote {path}", highlight=False)
+    console.print(wrote(path), highlight=False)

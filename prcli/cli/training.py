@@ -196,7 +196,7 @@ def validate_cmd(
     written without --force; the runs stay in --runs-dir either way.
     """
     from prcli.experiments.validation import load_spec, validate, write_report
-    from prcli.io import no_clobber
+    from prcli.io import no_clobber, wrote
 
     if out.exists() and not force:  # say so before the (long) training, not only after it
         console.print(f"{out} exists: it is replaced only if the new report is identical, or with --force", highlight=False)
@@ -205,6 +205,6 @@ def validate_cmd(
     with no_clobber(force, hint=f"the new report differs from {out}; write it elsewhere with --out"):
         paths = write_report(rows, out, command)
     for path in paths:
-        console.print(f"wrote {path}")
+        console.print(wrote(path), highlight=False)
     bad = [r for r in rows if not r["match"]]
     console.print(f"{len(rows) - len(bad)}/{len(rows)} runs match the exact solution")

@@ -26,7 +26,7 @@ def solve_small_games(out: Path, log: Log) -> None:
     """Exact solutions (JSON) and payoff figures of the small games."""
     from prcli.exact.solve import solve
     from prcli.games import load_game
-    from prcli.io import atomic_write_json
+    from prcli.io import atomic_write_json, wrote
     from prcli.report.payoff_plots import plot_payoffs
 
     lambdas = [0.0, 0.1, 0.25, 0.5, 0.8]
@@ -36,8 +36,8 @@ def solve_small_games(out: Path, log: Log) -> None:
         path = atomic_write_json(out / f"solve_{name}.json", sol.to_json())
         log(f"{name}: best " + ", ".join(f"λ={lam:g}→{sol.best(lam).name}" for lam in lambdas))
         for fig in plot_payoffs(sol, out / "figures", game):
-            log(f"  wrote {fig}")
-        log(f"  wrote {path}")
+            log(f"  {wrote(fig)}")
+        log(f"  {wrote(path)}")
 
 
 def train_small_game(out: Path, log: Log, lam: float = 0.3) -> str:
@@ -113,12 +113,14 @@ def kitchen_strategies(out: Path, log: Log, lam: float = 0.25) -> dict[str, Any]
 
 def run_demo(out: Path, log: Log, write: Callable[[str], object]) -> None:
     """The whole demo: ``log`` for progress lines, ``write`` for data (Markdown tables, unwrapped)."""
+    from prcli.io import wrote
+
     solve_small_games(out, log)
     write(train_small_game(out, log))
-    log(f"wrote {out / 'table.md'}")
+    log(wrote(out / "table.md"))
     kitchen = kitchen_strategies(out, log)
     write(kitchen["table"])
     log(
-        f"wrote {out / (KITCHEN + '_strategies.md')}: sharing a pot gives a chef power over the other "
+        f"{wrote(out / (KITCHEN + '_strategies.md'))}: sharing a pot gives a chef power over the other "
         "(one_shared, assembly_line); both_private has none — PRIM and SBPR trade task reward for less of it"
     )
