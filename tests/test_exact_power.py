@@ -246,6 +246,29 @@ def test_distilled_net_and_ramp_clocks_survive_a_resume(tmp_path: Path) -> None:
     for a, b in zip(part.net.net.state_dict().values(), got.net.net.state_dict().values(), strict=True):  # type: ignore[attr-defined]
         assert torch.equal(a, b)
     np.testing.assert_array_equal(part.net.y, got.net.y)  # type: ignore[attr-defined]
+    np.testing.assert_array_equal(part.net.x, got.net.x)  # type: ignore[attr-defined]  # features recomputed on load
+    assert (run2 / "models" / "reward_replay_player_0.pt").is_file()
     steps = int(resumed.agents[0].num_timesteps)
     assert steps == 840 and all(h.steps == steps for h in resumed.hooks[0][1].hooks)  # type: ignore[union-attr]
     assert got.ramp.weight() == pytest.approx(0.25 * 840 / 2000)  # type: ignore[attr-defined]
+
+
+def test_diagnose_reads_the_runs_own_estimator(tmp_path: Path) -> None:
+    """`prcli diagnose` on an exact-power run: its estimate is its own (the truth); a distilled run's is its net's."""
+    from prcli.experiments.diagnose import diagnose_run
+    from prcli.report.run_index import export_runs
+
+    exact_run = tmp_path / "runs" / "exact"
+    start_run(load_config(ASSETS / "kitchen_2it.yaml", {"method": "prim", "power_estimator": "exact"}), exact_run, progress=False)
+    diag = diagnose_run(exact_run, samples=6)
+    rows = diag.episode + diag.samples
+    assert diag.setup["own_estimator"] and diag.setup["power_estimator"] == "exact"
+    np.testing.assert_allclose([r.estimated_power for r in rows], [r.true_power for r in rows], atol=1e-9)
+    dist_run = tmp_path / "runs" / "distilled"
+    cfg = load_config(ASSETS / "kitchen_2it.yaml", {"method": "prim", "power_estimator": "distilled", "exact_power_fraction": 0.5})
+    start_run(cfg, dist_run, progress=False)
+    export_runs(tmp_path / "runs", tmp_path / "out", models=True, runs=[dist_run])
+    exported = sorted(p.name for p in (tmp_path / "out" / "distilled" / "models").iterdir())
+    assert "reward_state_player_0.pt" in exported and not any(n.startswith("reward_replay") for n in exported)
+    d2 = diagnose_run(tmp_path / "out" / "distilled", samples=0)
+    assert d2.setup["own_estimator"] and all(r.estimated_power >= 0 for r in d2.episode)

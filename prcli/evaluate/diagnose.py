@@ -22,7 +22,7 @@ policies, critics and adversaries in :mod:`prcli.experiments.diagnose`.
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -197,6 +197,25 @@ def _estimate(
     return est, exh, chosen
 
 
+#: a run's own power estimator: ``(states, joint actions (n, N)) -> power (n,)`` on one ego
+PowerEstimator = Callable[[Sequence[Hashable], np.ndarray], np.ndarray]
+
+
+def _own_estimates(
+    est: np.ndarray,
+    game: Game,
+    actors: Mapping[int, Actor],
+    states: Sequence[Hashable],
+    estimators: Mapping[int, PowerEstimator] | None,
+) -> None:
+    """Overwrite ``est[:, i]`` with ego i's own estimator at the greedy joint action (in place)."""
+    if not estimators or not len(states):
+        return
+    joint = np.stack([actors[i].probs(states, observe(game, states, i)).argmax(axis=1) for i in range(game.num_agents)], axis=1)
+    for i, estimate in estimators.items():
+        est[:, i] = estimate(states, joint)
+
+
 # ---------------------------------------------------------------- states
 
 
@@ -304,11 +323,14 @@ def diagnose(
     dr_prob: float = 0.0,
     run: str = "",
     lam: float = 0.0,
+    estimators: Mapping[int, PowerEstimator] | None = None,
 ) -> Diagnosis:
     """Truth vs PRIM's estimate for each ego in ``values`` (its ``V``), on the episode and on sampled states.
 
     The episode starts from ``game.sample_initial(default_rng(0))``, as ``prcli eval`` does; the samples
     are drawn with ``seed``. ``adversaries`` maps ``(ego, co-player)`` to the co-player's adversary.
+    ``estimators`` (per ego) replace the critic-based estimate by the run's own power estimator
+    (``power_estimator: exact`` or ``distilled``), called on the states and the greedy joint action.
     """
     if game.num_agents < 2:
         raise PrcliError(f"{game.name} has one agent: no co-player whose action a counterfactual step could swap")
@@ -333,6 +355,7 @@ def diagnose(
         engine_name = "shared" if game.deterministic_transitions else "sampled"
     rng = np.random.default_rng(seed)
     est, exh, chosen = _estimate(game, path, actors, values, adversaries, gamma, aggregate, rng)
+    _own_estimates(est, game, actors, path, estimators)
     episode = _rows(game, egos, [("episode", s, t) for t, s in enumerate(path)], truth, per_pair, on, est, exh, chosen)
     drawn = training_states(game, actors, samples, rng, dr_prob=dr_prob)
     sample_rows: list[StepRow] = []
@@ -344,6 +367,7 @@ def diagnose(
             _, on_s, dev_s = _engine_deviations(game, actors, states, np.random.default_rng(seed), along=False)
         truth_s, pair_s = _truth(on_s, dev_s, egos, game.num_agents, aggregate)
         est_s, exh_s, chosen_s = _estimate(game, states, actors, values, adversaries, gamma, aggregate, rng)
+        _own_estimates(est_s, game, actors, states, estimators)
         sample_rows = _rows(game, egos, drawn, truth_s, pair_s, on_s, est_s, exh_s, chosen_s)
     single_start = len(game.initial_distribution()) == 1
     setup = {
@@ -354,6 +378,7 @@ def diagnose(
         "truth_engine": engine_name,
         "episode_sum_is_eval_power": bool(game.deterministic_transitions and (single_start or not game.enumerable)),
         "adversaries": adversaries is not None and bool(adversaries),
+        "own_estimator": bool(estimators),
         "samples_requested": samples,
         "seed": seed,
     }

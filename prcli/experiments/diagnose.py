@@ -11,7 +11,7 @@ import numpy as np
 
 from prcli.evaluate.critic_check import critic_check
 from prcli.evaluate.diagnose import Diagnosis, diagnose, training_states
-from prcli.train.rundir import load_run_actors, load_run_adversaries, load_run_values
+from prcli.train.rundir import load_run_actors, load_run_adversaries, load_run_power_estimators, load_run_values
 
 
 def diagnose_run(run_dir: Path, *, samples: int = 64, seed: int = 0, critic_rollouts: int = 0) -> Diagnosis:
@@ -35,8 +35,13 @@ def diagnose_run(run_dir: Path, *, samples: int = 64, seed: int = 0, critic_roll
         dr_prob=cfg.dr_prob,
         run=str(run_dir),
         lam=cfg.lam,
+        estimators=load_run_power_estimators(run_dir, cfg, game, actors, sorted(values)),
     )
-    diag.setup |= {"method": cfg.method, "value": "rollout" if cfg.ablation.no_value_function else cfg.power_value}
+    diag.setup |= {
+        "method": cfg.method,
+        "value": "rollout" if cfg.ablation.no_value_function else cfg.power_value,
+        "power_estimator": cfg.power_estimator,
+    }
     if critic_rollouts:
         drawn = [d for d in training_states(game, actors, max(samples, 1), np.random.default_rng(seed + 1)) if d[0] == "visited"]
         check = critic_check(

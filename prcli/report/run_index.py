@@ -182,8 +182,10 @@ _LAYOUT = RunDir(Path("."))
 EXPORT_FILES = tuple(
     p.name for p in (_LAYOUT.config, _LAYOUT.metrics, _LAYOUT.sweep_row, _LAYOUT.strategy, _LAYOUT.provenance, _LAYOUT.eval)
 )
-#: files of ``models/`` an export leaves out (the trainer's resume state; the loaders never read it)
+#: files of ``models/`` an export leaves out (the trainer's resume state and a power net's label replay; the
+#: loaders never read them)
 _NOT_EXPORTED_MODELS = {_LAYOUT.state().name}
+_NOT_EXPORTED_PREFIXES = (_LAYOUT.reward_replay("").name.removesuffix(".pt"),)
 
 Source = Callable[[], bytes]
 
@@ -216,7 +218,7 @@ def _run_files(run: Path, dst: Path, models: bool) -> list[tuple[Source, Path]]:
         raise PrcliError(f"{run}: no models/ to export (the run's checkpoint is gone); export without --models")
     nets: list[tuple[Source, Path]] = []
     for p in sorted(layout.models.iterdir()):
-        if p.is_file() and p.name not in _NOT_EXPORTED_MODELS:
+        if p.is_file() and p.name not in _NOT_EXPORTED_MODELS and not p.name.startswith(_NOT_EXPORTED_PREFIXES):
             nets.append((_slim(p) if p.suffix == ".zip" else _file(p), dst / layout.models.name / p.name))
     return [*small, *nets, final]
 

@@ -32,7 +32,7 @@ class PowerNet:
         hidden: Sequence[int],
         *,
         lr: float = 1e-3,
-        capacity: int = 50_000,
+        capacity: int = 20_000,
         epochs: int = 2,
         batch: int = 256,
         seed: int = 0,
@@ -50,6 +50,8 @@ class PowerNet:
         self.gen = torch.Generator().manual_seed(seed)  # its own stream: the PPO models' draws stay as they are
         self.x = np.zeros((0, sizes[0]), dtype=np.float32)
         self.y = np.zeros(0, dtype=np.float32)
+        self.states: list[Hashable] = []  # the replay's steps, for its checkpoint (features are recomputed on load)
+        self.joint = np.zeros((0, game.num_agents), dtype=int)
         self.last_loss = float("nan")
 
     def features(self, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
@@ -71,6 +73,8 @@ class PowerNet:
         if len(states):
             self.x = np.concatenate([self.x, self.features(states, joint)])[-self.capacity :]
             self.y = np.concatenate([self.y, np.asarray(labels, dtype=np.float32)])[-self.capacity :]
+            self.states = [*self.states, *states][-self.capacity :]
+            self.joint = np.concatenate([self.joint, np.asarray(joint, dtype=int)])[-self.capacity :]
         if not len(self.y):
             return float("nan")
         x, y = torch.as_tensor(self.x), torch.as_tensor(self.y)
@@ -85,11 +89,19 @@ class PowerNet:
         return self.last_loss
 
     def state_dict(self) -> dict[str, Any]:
-        """Weights, optimiser and replay (what a resumed run needs to continue exactly)."""
-        return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "x": self.x, "y": self.y, "gen": self.gen.get_state()}
+        """Weights, optimiser and the shuffling generator (small: exported with the run's models)."""
+        return {"net": self.net.state_dict(), "opt": self.opt.state_dict(), "gen": self.gen.get_state()}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.net.load_state_dict(state["net"])
         self.opt.load_state_dict(state["opt"])
-        self.x, self.y = state["x"], state["y"]
         self.gen.set_state(state["gen"])
+
+    def replay_dict(self) -> dict[str, Any]:
+        """The label replay as steps and labels (resume only; the features are recomputed on load)."""
+        return {"states": self.states, "joint": self.joint, "y": self.y}
+
+    def load_replay_dict(self, replay: dict[str, Any]) -> None:
+        self.states, self.joint = list(replay["states"]), np.asarray(replay["joint"], dtype=int)
+        self.y = np.asarray(replay["y"], dtype=np.float32)
+        self.x = self.features(self.states, self.joint) if self.states else self.x[:0]

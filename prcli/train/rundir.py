@@ -6,7 +6,8 @@ A run directory written by ``prcli train`` (or a sweep) holds::
     models/             the last checkpoint, swapped in atomically (models.tmp → models, models.old kept
                         for the instant between the two renames): agent_<agent>.zip,
                         adversary_<coplayer>_vs_<ego>.zip, task_value_<agent>.pt, reward_state_<agent>.pt
-                        (a stateful reward hook's state: PRIM's distilled power net), state.json
+                        (a stateful reward hook's state: PRIM's distilled power net), reward_replay_<agent>.pt
+                        (its label replay; resume only, not exported), state.json
     logs/<model>/       SB3's progress.csv and TensorBoard events, one directory per model
     metrics.jsonl       one row per iteration (training returns, power estimates, evaluations, timing)
     eval.json           the final ground-truth evaluation; its presence makes the run finished
@@ -23,11 +24,12 @@ run's policies (:func:`load_run_actors`), learned adversaries and critics (:func
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import torch
 import yaml
 
 from prcli.errors import PrcliError
@@ -97,6 +99,10 @@ class RunDir:
         """A stateful reward hook's state (``power_estimator: distilled``: the power net and its replay)."""
         return (models or self.models) / f"reward_state_{agent}.pt"
 
+    def reward_replay(self, agent: str, models: Path | None = None) -> Path:
+        """A stateful reward hook's replay (resume only; ``prcli export`` leaves it out)."""
+        return (models or self.models) / f"reward_replay_{agent}.pt"
+
     def state(self, models: Path | None = None) -> Path:
         """The trainer state of a checkpoint (iteration, step counts, elapsed time)."""
         return (models or self.models) / "state.json"
@@ -134,11 +140,12 @@ def run_name(cfg: TrainConfig) -> str:
     return f"{Path(cfg.env).stem}__{cfg.method}__lam{cfg.lam:g}__seed{cfg.seed}"
 
 
-def train_run_name(cfg: TrainConfig, config: Path | None) -> str:
+def train_run_name(cfg: TrainConfig, config: Path | None, *, steps: int | None = None) -> str:
     """The run directory name of ``prcli train``: :func:`run_name`, tagged with what configured it.
 
     No tag for the game's shipped config (``configs/<game>.yaml``), ``__<config stem>`` for another
-    config file, ``__defaults`` for the built-in defaults, so that two different jobs never share a name.
+    config file, ``__defaults`` for the built-in defaults, and ``__steps<N>`` for ``steps``, a budget
+    (env steps per agent) other than the config's, so that two different jobs never share a name.
     Sweeps and ``prcli validate`` name their runs themselves (unchanged).
     """
     env = Path(cfg.env).stem
@@ -149,7 +156,8 @@ def train_run_name(cfg: TrainConfig, config: Path | None) -> str:
     else:
         tag = f"__{Path(config).stem}"
     method = cfg.method if cfg.power_estimator == "counterfactual" else f"{cfg.method}-{cfg.power_estimator}"
-    return f"{env}__{method}{tag}__lam{cfg.lam:g}__seed{cfg.seed}"
+    budget = "" if steps is None else f"__steps{steps}"
+    return f"{env}__{method}{tag}__lam{cfg.lam:g}__seed{cfg.seed}{budget}"
 
 
 def load_run_config(run_dir: Path) -> TrainConfig:
@@ -320,3 +328,33 @@ def load_run_adversaries(
     if missing:
         raise PrcliError(f"{run_dir}: a {cfg.method} run without its learned adversary ({missing[0]} missing in models/)")
     return {p: learned[p] for p in pairs}
+
+
+def load_run_power_estimators(
+    run_dir: Path, cfg: TrainConfig, game: Game, actors: Mapping[int, Actor], egos: Sequence[int]
+) -> dict[int, Callable[[Sequence[Hashable], np.ndarray], np.ndarray]]:
+    """Each ego's own power estimator for ``prcli diagnose``: PRIM's exact power, or its saved power net.
+
+    Empty for the paper's counterfactual estimator (the diagnosis rebuilds it from the critic and the
+    adversaries). ``(states, joint) -> power``; the exact estimator reads each state's time step.
+    """
+    if cfg.method != "prim" or cfg.power_estimator == "counterfactual":
+        return {}
+    out: dict[int, Callable[[Sequence[Hashable], np.ndarray], np.ndarray]] = {}
+    for i in egos:
+        if cfg.power_estimator == "exact":
+            from prcli.evaluate.diagnose import state_time
+            from prcli.train.methods.prim import ExactPowerReward
+
+            hook = ExactPowerReward(cfg.lam, game, i, actors, np.random.default_rng(0), cfg.aggregate)
+            out[i] = lambda states, joint, h=hook: h.power(np.array([state_time(s) for s in states]), states, joint)
+        else:
+            from prcli.train.power_net import PowerNet
+
+            path = RunDir(run_dir).reward_state(game.agents[i])
+            if not path.is_file():
+                raise PrcliError(f"{run_dir}: no {path.name} (the distilled power net) in models/")
+            net = PowerNet(game, i, cfg.network.hidden)
+            net.load_state_dict(torch.load(path, weights_only=False))
+            out[i] = net.predict
+    return out

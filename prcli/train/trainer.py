@@ -235,7 +235,10 @@ class AlternatingTrainer:
             torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
         for i in self.learners:
             if (part := stateful_part(self.hooks[i][1])) is not None:
-                torch.save(part.state_dict(), self.layout.reward_state(self.game.agents[i], tmp))  # type: ignore[attr-defined]
+                agent = self.game.agents[i]
+                torch.save(part.state_dict(), self.layout.reward_state(agent, tmp))  # type: ignore[attr-defined]
+                if hasattr(part, "replay_dict"):
+                    torch.save(part.replay_dict(), self.layout.reward_replay(agent, tmp))
         self.layout.state(tmp).write_text(json.dumps(state, indent=2))
         if final.exists():
             final.rename(old)
@@ -271,8 +274,10 @@ class AlternatingTrainer:
             for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
                 restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
                 if (part := stateful_part(self.hooks[i][1])) is not None:
-                    state_path = self.layout.reward_state(self.game.agents[i], d)
-                    part.load_state_dict(torch.load(state_path, weights_only=False))  # type: ignore[attr-defined]
+                    agent = self.game.agents[i]
+                    part.load_state_dict(torch.load(self.layout.reward_state(agent, d), weights_only=False))  # type: ignore[attr-defined]
+                    if hasattr(part, "load_replay_dict"):
+                        part.load_replay_dict(torch.load(self.layout.reward_replay(agent, d), weights_only=False))
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle/parse failure means a corrupt checkpoint
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
 

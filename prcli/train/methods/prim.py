@@ -298,6 +298,12 @@ class DistilledPowerReward(ExactPowerReward):
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.net.load_state_dict(state)
 
+    def replay_dict(self) -> dict[str, Any]:
+        return self.net.replay_dict()
+
+    def load_replay_dict(self, replay: dict[str, Any]) -> None:
+        self.net.load_replay_dict(replay)
+
 
 class PRIM(Method):
     """Power regularisation via intrinsic motivation (Alg. 2): reward ``r − λ·power`` from counterfactual steps."""
