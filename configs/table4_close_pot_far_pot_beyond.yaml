@@ -34,6 +34,14 @@ rows:
     method: prim
     power_estimator: exact
     exact_power_fraction: 0.25
+    # Stopped at iteration 22-23 of 90 on 2 seeds (results/pilots/exact_power_no_ramp_partial): the training task
+    # return fell from 6-9 to 2-5 while PRIM's reached 48 and the baseline's 17 by iteration 20; so the ramp below.
+  prim_exact_ramp:
+    display: PRIM, exact power, λ ramp (upper bound)
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.1           # a tenth of the steps valued (each carries 10x its power): 1.2M fits in a session
+    lambda_ramp_steps: 604_800          # λ rises 0 -> 0.25 over the first half, as Table 5's penalty ramp
   prim_taskv:
     display: PRIM + task-only value TD(0.95)
     method: prim
