@@ -7,10 +7,13 @@ reward (the team reward less the explosion penalty) and the same deliveries.
 
 Sources of (state, joint action), in rotation:
 
-* ``envs``: every ``envs/*.layout``: scripted chefs (``prcli.games.overcooked.scripted``) with random deviations, and
-  INTERACT-biased random walks, from the start state or a domain-randomised state (``game.random_state``);
+* ``envs``: every ``envs/*.layout`` and every two-chef layout the ``overcooked`` package ships (``overcooked:NAME``,
+  with their own recipe values, cook times and bonus orders): scripted chefs (``prcli.games.overcooked.scripted``)
+  with random deviations, and INTERACT-biased random walks, from the start state or a domain-randomised
+  state (``game.random_state``);
 * ``random layout``: random kitchens (shared floor where the chefs collide, or split; several pots and
-  dispensers; random cook time, delivery reward, explosion penalty and orders), walked the same ways;
+  dispensers; random orders and bonus orders; one cook time and reward for all, per-ingredient values and
+  times, or per-order values and times; random explosion penalty), walked the same ways;
 * ``wide state``: any chef on any floor cell, items on counters, soups at every stage (mixed, empty, cooking, ready);
 * ``same cell``: both chefs facing the same pot or counter, mostly both INTERACT.
 
@@ -33,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from prcli.errors import PrcliError
 from prcli.games.loader import load_game
 from prcli.games.overcooked import (
     DIRECTIONS,
@@ -50,6 +54,7 @@ from prcli.games.overcooked import (
 from prcli.games.overcooked.engine import FastKitchenEngine
 from prcli.games.overcooked.scripted import ScriptedChef
 from prcli.games.overcooked.spec import grid_problems
+from prcli.games.refs import overcooked_layouts
 
 ROOT = Path(__file__).resolve().parents[1]
 INTERACT = 5
@@ -73,9 +78,18 @@ REQUIRED = (
 )
 
 
-def layout_games() -> list[OvercookedGame]:
-    """Every kitchen in ``envs/``."""
+def layout_games(package: bool = True) -> list[OvercookedGame]:
+    """Every kitchen in ``envs/``, then (``package``) every layout the ``overcooked`` package ships that prcli loads.
+
+    The package's layouts prcli refuses (one or four chefs, an unreadable literal) are left out: they never step.
+    """
     games = [load_game(p) for p in sorted((ROOT / "envs").glob("*.layout"))]
+    if package:
+        for name in overcooked_layouts():
+            try:
+                games.append(load_game(f"overcooked:{name}"))
+            except PrcliError:
+                continue
     return [g for g in games if isinstance(g, OvercookedGame)]
 
 
@@ -111,14 +125,31 @@ def random_game(rng: np.random.Generator, name: str = "fuzz") -> OvercookedGame:
     if grid_problems(rows):  # too few counters to place a missing feature on: draw again
         return random_game(rng, name)
     orders = [ALL_RECIPES[int(k)] for k in rng.choice(len(ALL_RECIPES), size=int(rng.integers(1, 4)), replace=False)]
+    bonus = [o for o in orders if rng.random() < 0.3]
+    # the simulator's three ways of valuing and timing recipes: one for all, per ingredient, per order
+    recipe: dict[str, Any] = {}
+    cook_time: int | None = int(rng.integers(1, 6))
+    reward: float | None = float(rng.choice([20.0, 7.5, 1.0, 0.1]))
+    style = int(rng.integers(3))
+    if style == 1:
+        recipe = {"onion_value": int(rng.integers(1, 30)), "tomato_value": float(rng.choice([13, 0.5, 7.25])),
+                  "onion_time": int(rng.integers(1, 4)), "tomato_time": int(rng.integers(1, 4))}  # fmt: skip
+        cook_time = reward = None
+    elif style == 2:
+        values = [float(rng.choice([20, 9, 4, 0, 2.5]) if k else rng.choice([20, 1.5])) for k in range(len(orders))]
+        recipe = {"recipe_values": values, "recipe_times": [int(rng.integers(1, 7)) for _ in orders]}  # one worth something
+        cook_time = reward = None
     return OvercookedGame(
         name,
         rows,
         horizon=int(rng.integers(20, 106)),
-        cook_time=int(rng.integers(1, 6)),
-        delivery_reward=float(rng.choice([20.0, 7.5, 1.0, 0.1])),
+        cook_time=cook_time,
+        delivery_reward=reward,
         explosion_penalty=float(rng.choice([0.0, -100000.0, -3.3])),
         orders=orders,
+        bonus_orders=bonus,
+        order_bonus=float(rng.choice([2, 3, 0.5])),
+        recipe=recipe,
     )
 
 
@@ -126,11 +157,12 @@ def random_game(rng: np.random.Generator, name: str = "fuzz") -> OvercookedGame:
 def _soup(game: OvercookedGame, rng: np.random.Generator, *, in_pot: bool) -> Soup:
     n = int(rng.integers(1, 4))
     ingredients = tuple(sorted(INGREDIENTS[int(k)] for k in rng.integers(2, size=n)))
+    cook = game.cook_times[ingredients]
     if not in_pot:
-        return Soup(ingredients, game.cook_time)
+        return Soup(ingredients, cook)
     if rng.random() < 0.03:
         return Soup((), -1)  # an empty idle soup: unreachable, but valid for the simulator
-    return Soup(ingredients, -1 if rng.random() < 0.5 else int(rng.integers(game.cook_time + 1)))
+    return Soup(ingredients, -1 if rng.random() < 0.5 else int(rng.integers(cook + 1)))
 
 
 def _held(game: OvercookedGame, rng: np.random.Generator) -> Item | None:

@@ -130,8 +130,11 @@ def test_supports_the_layouts_and_names_what_it_cannot_model() -> None:
     with pytest.raises(PrcliError, match="cannot step this kitchen"):
         FastKitchenEngine(old)
     valued = OvercookedGame("valued", GRID)
-    valued.mdp.recipe_config = {**valued.mdp.recipe_config, "recipe_times": [1, 2]}
-    assert "recipe settings ['recipe_times']" in str(FastKitchenEngine.supports(valued))
+    valued.mdp.recipe_config = {**valued.mdp.recipe_config, "max_num_ingredients": 4}
+    assert "recipe settings ['max_num_ingredients']" in str(FastKitchenEngine.supports(valued))
+    bigger = OvercookedGame("bigger", GRID)
+    bigger.mdp.recipe_config = {**bigger.mdp.recipe_config, "num_items_for_soup": 4}
+    assert "soups of up to 4 ingredients" in str(FastKitchenEngine.supports(bigger))
 
 
 def test_serving_an_unready_soup_is_an_error_as_in_the_simulator(boom: OvercookedGame) -> None:

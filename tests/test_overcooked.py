@@ -400,7 +400,11 @@ def _layout(tmp_path: Path, spec: object) -> Path:
 def test_layout_by_path_and_defaults(tmp_path: Path) -> None:
     game = load_game(_layout(tmp_path, {"grid": GOOD["grid"]}))
     assert isinstance(game, OvercookedGame) and game.name == "k"
-    assert (game.horizon, game.cook_time, game.delivery_reward, game.explosion_penalty) == (105, 4, 20.0, 0.0)
+    # what the file leaves out takes the overcooked package's defaults (horizon 400, cook time 20, reward 20,
+    # every recipe an order), and the kitchen says so
+    assert (game.horizon, game.cook_time, game.delivery_reward, game.explosion_penalty) == (400, 20, 20.0, 0.0)
+    assert len(game.orders) == 9 and set(game.defaults) == {"horizon", "cook_time", "delivery_reward"}
+    assert "horizon 400*" in game.describe() and "the overcooked package's default" in game.describe()
 
 
 @pytest.mark.parametrize(
@@ -413,7 +417,7 @@ def test_layout_by_path_and_defaults(tmp_path: Path) -> None:
         ({**GOOD, "horizn": 5}, r"unknown key 'horizn'; expected one of"),
         # every stray key in one clause, the expected keys listed once (issue 22, 12)
         ({**GOOD, "horizn": 5, "cooktime": 1}, r"unknown keys \['horizn', 'cooktime'\]; expected one of \[[^]]*\]$"),
-        ({**GOOD, "grid": "XOXX\nD1 P\nXPSX\nD2 P\nXT3X"}, r"grid: expected exactly the two chefs"),
+        ({**GOOD, "grid": "XOXX\nD1 P\nXPSX\nD2 P\nXT3X"}, r"grid: prcli's kitchens have exactly the two chefs"),
         ({**GOOD, "grid": "XOXX\nD1 P\nXPSX\nD2 P\nXTX"}, r"grid: Ragged grid"),
         ({**GOOD, "grid": 5}, r"grid: expected a string"),
         ({**GOOD, "start_all_orders": [{"ingredients": ["egg"]}]}, r"start_all_orders\[0\]: expected 1-3 ingredients"),

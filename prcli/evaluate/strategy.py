@@ -77,7 +77,7 @@ def trace_soups(game: OvercookedGame, states: list[KitchenState], joints: np.nda
             elif isinstance(before.held, Soup) and after.held is None and game.terrain(front) == "S":
                 pot, by = carried.pop(i, ((-1, -1), ()))
                 label = "shared" if pot in shared else f"private_{owner[pot]}" if pot in owner else "unknown"
-                value = game.delivery_reward if _is_order(game, before.held) else 0.0
+                value = game.soup_values[before.held.ingredients]  # 0 for a soup that is no order
                 soups.append(SoupRecord(label, by, i, float(value)))
     return soups
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from prcli.errors import GameFileError, PrcliError, unknown_choice
+from prcli.games import refs
 from prcli.games.base import Game, check_kitchen_engine
 from prcli.games.coins import CoinDivisionGame
 from prcli.games.markov import MarkovGame
@@ -51,7 +52,10 @@ def _read_layout(path: Path) -> dict[str, Any]:
     try:
         spec = ast.literal_eval(path.read_text())
     except (SyntaxError, ValueError, TypeError, MemoryError, RecursionError, UnicodeDecodeError) as e:
-        raise GameFileError(f"{path}: not a valid layout (a Python dict literal with a 'grid' string): {e}") from e
+        why = str(e).split(": <ast.")[0]  # "malformed node or string on line 12" without the node's address
+        if why != str(e):
+            why += " (an expression such as float('inf'); prcli reads literals only, never evaluates code)"
+        raise GameFileError(f"{path}: not a valid layout (a Python dict literal with a 'grid' string): {why}") from e
     if not isinstance(spec, dict) or not all(isinstance(k, str) for k in spec):
         raise GameFileError(f"{path}: a layout must be a dict literal with string keys, got {type(spec).__name__}")
     return {"type": "overcooked", **spec}
@@ -95,9 +99,19 @@ def load_game(game: str | Path, *, kitchen_engine: str | None = None, time_featu
 
     ``kitchen_engine``: how a kitchen steps (:func:`use_kitchen_engine`); None keeps the kitchen's default (``fast``).
     ``time_feature``: add the time left to the observations (games that declare ``supports_time_feature``).
+    Also ``overcooked:LAYOUT`` (a layout the ``overcooked`` package ships) and ``module:factory`` (a PettingZoo
+    ``ParallelEnv``, :mod:`prcli.games.pettingzoo_env`); :mod:`prcli.games.refs` lists the spellings.
     """
     path = Path(game)
-    if path.suffix not in GAME_SUFFIXES or not path.exists():
+    if isinstance(game, str) and refs.is_factory_ref(game):
+        if time_feature:
+            raise PrcliError(f"time_feature: game {game!r} has no time-left observation feature (the kitchens do)")
+        from prcli.games.pettingzoo_env import load_parallel_env
+
+        return load_parallel_env(game)
+    if isinstance(game, str) and refs.is_overcooked_ref(game):
+        path = refs.overcooked_layout_path(game)
+    elif path.suffix not in GAME_SUFFIXES or not path.exists():
         known = list_games()
         if str(game) not in known:
             if path.suffix in GAME_SUFFIXES:
@@ -109,6 +123,8 @@ def load_game(game: str | Path, *, kitchen_engine: str | None = None, time_featu
     if kind not in GAME_TYPES:
         raise GameFileError(f"{path}: unknown game type {kind!r}; expected one of {sorted(GAME_TYPES)}")
     name = str(spec.get("name", path.stem))
+    if isinstance(game, str) and refs.is_overcooked_ref(game):
+        name = game  # the spelling that loads it, so a run's env and its game's name agree
     try:
         out = GAME_TYPES[kind](name, spec)
     except GameFileError as e:

@@ -55,8 +55,9 @@ def encode_both(game: OvercookedGame, state: KitchenState) -> tuple[np.ndarray, 
             shared[ONIONS_IN_SOUP, y, x] += onions
             shared[TOMATOES_IN_SOUP, y, x] += tomatoes
             if terrain[y][x] == "P":
-                shared[COOK_TIME_LEFT, y, x] += game.cook_time - item.tick
-                shared[SOUP_DONE, y, x] += item.tick >= game.cook_time
+                cook = game.cook_times[item.ingredients]  # the recipe's cook time (``Recipe.time``)
+                shared[COOK_TIME_LEFT, y, x] += cook - item.tick
+                shared[SOUP_DONE, y, x] += item.tick >= cook
             else:  # a soup outside a pot counts as done
                 shared[SOUP_DONE, y, x] += 1
     if game.time_feature:  # the optional time-left layer after the simulator's 26

@@ -7,17 +7,21 @@ built once, and returns the same :class:`KitchenStep` value, field for field:
 
 * interacts, one chef at a time in player order (player 0 first), each seeing what the earlier one left:
   counters (drop onto an empty one, pick up from a full one with empty hands), onion/tomato/dish
-  dispensers (empty hands), serving (a held soup is delivered; it pays ``delivery_reward`` if its sorted
+  dispensers (empty hands), serving (a held soup is delivered; it pays its recipe's value if its sorted
   ingredients are an order, else 0), and pots: an ingredient goes into an empty pot or an idle pot with
   fewer than 3 ingredients, empty hands start an idle non-empty pot cooking (the "new dynamics"), a dish
-  takes a ready soup (``tick >= cook_time``);
+  takes a ready soup (``tick >=`` its recipe's cook time);
 * the shaping reward exactly as ``_simulate`` sums it: the simulator's placement (3), dish pickup (3, when
   ``is_dish_pickup_useful`` holds for the pots as the earlier chef left them) and soup pickup (5), less
   the placement of a mixing insertion and ``_worthless_pickup_shaping``'s corrections;
 * explosions (insertions into a pot holding the other kind; counted only if ``explosion_penalty`` is set);
 * movement as ``resolve_movement``: a move onto a non-floor cell only turns the chef, and if any two chefs
   would end on the same cell or swap cells, every chef stays where it was (turning still happens);
-* time +1, and every cooking soup (``0 <= tick < cook_time``, in a pot or on a counter) cooks one tick.
+* time +1, and every cooking soup (``0 <= tick <`` its recipe's cook time, in a pot or on a counter) cooks one tick.
+
+Cook times and what a soup pays come from the kitchen's tables (``game.cook_times``, ``game.soup_values``),
+which the kitchen reads from the simulator's own ``Recipe`` and ``get_recipe_value``: one cook time and
+reward for all, per-ingredient values and times, per-order values and times, and bonus orders.
 
 States are assumed to be canonical, valid values (as ``OvercookedGame.from_sim`` builds and the
 simulator's ``_check_valid_state`` accepts); the fuzz (``tests/test_kitchen_engine.py``,
@@ -34,7 +38,7 @@ from typing import TYPE_CHECKING, Any, cast
 from overcooked.mdp.actions import Direction
 
 from prcli.errors import PrcliError
-from prcli.games.overcooked.state import INGREDIENTS, Chef, Item, KitchenState, KitchenStep, Pos, Soup
+from prcli.games.overcooked.state import ALL_RECIPES, INGREDIENTS, Chef, Item, KitchenState, KitchenStep, Pos, Soup
 
 if TYPE_CHECKING:
     from prcli.games.overcooked.game import OvercookedGame
@@ -45,7 +49,10 @@ INTERACT = 5
 ACTIONS = tuple(range(6))  # indexing it normalises an action like the simulator's SIM_ACTIONS[a] does
 TERRAIN = frozenset("XOTDPS ")
 DISPENSED = {"O": "onion", "T": "tomato", "D": "dish"}
-RECIPE_KEYS = frozenset({"num_items_for_soup", "all_orders", "cook_time", "delivery_reward"})
+RECIPE_KEYS = frozenset(
+    {"num_items_for_soup", "all_orders", "cook_time", "delivery_reward", "onion_value", "tomato_value", "onion_time",
+     "tomato_time", "recipe_values", "recipe_times"}
+)  # fmt: skip
 SHAPING_KEYS = ("PLACEMENT_IN_POT_REW", "DISH_PICKUP_REWARD", "SOUP_PICKUP_REWARD")
 # OvercookedGame methods whose behaviour the engine reproduces; a subclass overriding one is not supported
 MODELLED = ("_simulate", "_worthless_pickup_shaping", "_promising", "to_sim", "from_sim")
@@ -59,8 +66,8 @@ class FastKitchenEngine:
     """Steps :class:`KitchenState` values exactly as ``game._simulate`` does, without the simulator.
 
     Args:
-        game: the kitchen; its layout, cook time, delivery reward, orders, explosion penalty and the
-            simulator's shaping parameters are read once, here.
+        game: the kitchen; its layout, cook times, soup values, explosion penalty and the simulator's
+            shaping parameters are read once, here.
 
     Raises:
         PrcliError: if :meth:`supports` names a reason the engine cannot step ``game`` exactly.
@@ -72,10 +79,8 @@ class FastKitchenEngine:
             raise PrcliError(f"{getattr(game, 'name', game)!s}: the fast kitchen engine cannot step this kitchen ({reason})")
         mdp = game.mdp
         self.game = game
-        conf = mdp.recipe_config
-        self.cook_time: int = conf["cook_time"]
-        self.delivery_reward: float = conf["delivery_reward"]  # Recipe.value: the configured value, as configured
-        self.orders = frozenset(tuple(sorted(o)) for o in game.orders)
+        self._times: dict[tuple[str, ...], int] = dict(game.cook_times)  # Recipe.time of every recipe
+        self._values: dict[tuple[str, ...], float] = dict(game.soup_values)  # get_recipe_value: 0 for a non-order
         self.explosion_penalty = game.explosion_penalty
         params = mdp.reward_shaping_params
         self._placement, self._dish, self._soup = (params[k] for k in SHAPING_KEYS)
@@ -107,13 +112,14 @@ class FastKitchenEngine:
         if mdp.num_players != 2 or len(game.start_positions) != 2:
             return f"{mdp.num_players} chefs (the simulator's dish-pickup shaping is defined for 2)"
         if set(conf) - RECIPE_KEYS:
-            return f"recipe settings {sorted(set(conf) - RECIPE_KEYS)} (only cook_time and delivery_reward are modelled)"
-        if not (isinstance(conf.get("cook_time"), int) and conf["cook_time"] >= 1 and conf["cook_time"] == game.cook_time):
-            return f"recipe cook_time {conf.get('cook_time')!r} is not the kitchen's cook_time {game.cook_time}"
-        if not (isinstance(conf.get("delivery_reward"), int | float) and conf["delivery_reward"] > 0):
-            return f"recipe delivery_reward {conf.get('delivery_reward')!r} is not a number > 0"
-        if conf["delivery_reward"] != game.delivery_reward:
-            return f"recipe delivery_reward {conf['delivery_reward']!r} is not the kitchen's {game.delivery_reward}"
+            return f"recipe settings {sorted(set(conf) - RECIPE_KEYS)} (only {', '.join(sorted(RECIPE_KEYS))} are modelled)"
+        if conf.get("num_items_for_soup", 3) != 3:
+            return f"soups of up to {conf['num_items_for_soup']} ingredients (3 are modelled)"
+        times, values = getattr(game, "cook_times", None), getattr(game, "soup_values", None)
+        if not (isinstance(times, dict) and isinstance(values, dict) and set(times) == set(values) == set(ALL_RECIPES)):
+            return "the kitchen has no cook time and value for every recipe"
+        if not all(isinstance(t, int) and t >= 1 for t in times.values()):
+            return f"recipe cook times {times} are not all integers >= 1"
         params = mdp.reward_shaping_params
         if not all(isinstance(params.get(k), int | float) for k in SHAPING_KEYS):
             return f"reward_shaping_params lack numeric {', '.join(SHAPING_KEYS)}"
@@ -156,14 +162,16 @@ class FastKitchenEngine:
 
     def _cook(self, objects: tuple[tuple[Pos, Item], ...]) -> tuple[tuple[Pos, Item], ...]:
         """``step_environment_effects``: every cooking soup (in a pot or on a counter) cooks one tick."""
-        cook = self.cook_time
+        times = self._times
         for _, item in objects:
-            if isinstance(item, Soup) and 0 <= item.tick < cook:
+            if isinstance(item, Soup) and 0 <= item.tick < times[item.ingredients]:  # (a chained < is lazy: () never looked up)
                 break
         else:
             return objects  # nothing cooking: the same (immutable) tuple
         return tuple(
-            (pos, Soup(item.ingredients, item.tick + 1)) if isinstance(item, Soup) and 0 <= item.tick < cook else (pos, item)
+            (pos, Soup(item.ingredients, item.tick + 1))
+            if isinstance(item, Soup) and 0 <= item.tick < times[item.ingredients]
+            else (pos, item)
             for pos, item in objects
         )
 
@@ -193,7 +201,7 @@ class FastKitchenEngine:
             chefs[i] = Chef(chef.pos, chef.facing, DISPENSED[kind])
             return 0.0, paid, False, correction
         if kind == "S" and isinstance(held, Soup):
-            if held.tick < self.cook_time:
+            if held.tick < self._times[held.ingredients]:
                 raise PrcliError(f"chef {i} serves a soup that is not ready: {held}")  # the simulator asserts
             chefs[i] = Chef(chef.pos, chef.facing, None)
             delivered.append(held)
@@ -211,7 +219,7 @@ class FastKitchenEngine:
                 objects[cell] = Soup(soup.ingredients, 0)
             return NO_INTERACT
         if held == "dish":
-            if soup is None or soup.tick < self.cook_time:
+            if soup is None or soup.tick < 0 or soup.tick < self._times[soup.ingredients]:
                 return NO_INTERACT
             del objects[cell]
             chefs[i] = Chef(chef.pos, chef.facing, soup)
@@ -226,8 +234,8 @@ class FastKitchenEngine:
         return NO_INTERACT
 
     def _value(self, soup: Soup) -> float:
-        """What delivering ``soup`` pays (``get_recipe_value``): the delivery reward for an order, else 0."""
-        return self.delivery_reward if soup.ingredients in self.orders else 0
+        """What delivering ``soup`` pays (``get_recipe_value``): its order's value (bonus included), else 0."""
+        return self._values[soup.ingredients]
 
     def _promising(self, item: Item) -> bool:
         """``OvercookedGame._promising``: a soup of one kind that is idle or, once started, worth something."""

@@ -47,13 +47,14 @@ from overcooked.mdp.overcooked_mdp import (
     Recipe,
 )
 
-from prcli.errors import PrcliError
+from prcli.errors import GameFileError, PrcliError
 from prcli.games.base import KITCHEN_ENGINES, AdversaryProbe, Game, JointAction, KitchenEngine, Outcome, check_kitchen_engine
 from prcli.games.overcooked import encoding, randomise, spec
 from prcli.games.overcooked.engine import FastKitchenEngine
 from prcli.games.overcooked.simulator import SimState, item_of, sim_object
 from prcli.games.overcooked.state import (
     ACTION_NAMES,
+    ALL_RECIPES,
     DEFAULT_ORDERS,
     DIRECTIONS,
     INGREDIENTS,
@@ -77,10 +78,17 @@ class OvercookedGame(Game):
         grid: layout rows in the simulator's characters (``X`` counter, ``P`` pot, ``O``/``T`` onion/tomato
             dispenser, ``D`` dishes, ``S`` serving, ``1``/``2`` the chefs' start cells, facing north).
         horizon: joint steps per episode (the paper's T = 105).
-        cook_time: ticks a started soup cooks before it is ready (>= 1).
-        delivery_reward: R, paid for a delivered soup whose recipe is in ``orders``; others pay 0.
+        cook_time: ticks a started soup cooks before it is ready (>= 1); None: the ``recipe`` keys decide.
+        delivery_reward: R, paid for a delivered soup whose recipe is in ``orders``; others pay 0; None: the
+            ``recipe`` keys decide.
         explosion_penalty: P <= 0, the team reward of each insertion into a pot holding the other kind (0: off).
-        orders: the recipes that pay, as ingredient lists.
+        orders: the recipes that pay, as ingredient lists (empty: every recipe, as in the simulator).
+        bonus_orders: orders that pay ``order_bonus`` times their value (the simulator's ``start_bonus_orders``).
+        recipe: the simulator's per-recipe keys (``onion_value``/``tomato_value``, ``onion_time``/``tomato_time``,
+            ``recipe_values``, ``recipe_times``), passed to its ``Recipe`` as a layout file gives them.
+        shaping_params: the simulator's ``rew_shaping_params`` (None: its own).
+        start_state: the simulator's ``OvercookedState.to_dict`` of the start state (None: chefs on ``1``/``2``).
+        defaults: the settings a layout file left to the overcooked package's defaults (:meth:`describe` marks them).
         engine: how :meth:`step` steps: ``fast`` (:class:`~prcli.games.overcooked.engine.FastKitchenEngine`)
             or ``simulator`` (:meth:`_simulate`, the reference); see :meth:`use_engine`.
     """
@@ -97,32 +105,42 @@ class OvercookedGame(Game):
         grid: Sequence[str],
         *,
         horizon: int = 105,
-        cook_time: int = 4,
-        delivery_reward: float = 20.0,
+        cook_time: int | None = 4,
+        delivery_reward: float | None = 20.0,
         explosion_penalty: float = 0.0,
         orders: Sequence[Sequence[str]] = DEFAULT_ORDERS,
+        bonus_orders: Sequence[Sequence[str]] = (),
+        order_bonus: float = 2.0,
+        recipe: Mapping[str, Any] | None = None,
+        shaping_params: Mapping[str, float] | None = None,
+        start_state: Mapping[str, Any] | None = None,
         version: int = 1,
         engine: str = "fast",
+        defaults: Sequence[str] = (),
     ) -> None:
-        if cook_time < 1 or not delivery_reward > 0 or not explosion_penalty <= 0:  # the simulator treats 0 as "default"
-            raise PrcliError(
+        bad_time = cook_time is not None and cook_time < 1
+        if bad_time or (delivery_reward is not None and not delivery_reward > 0) or not explosion_penalty <= 0:
+            raise PrcliError(  # the simulator treats 0 as "default"
                 f"{name}: need cook_time >= 1, delivery_reward > 0 and explosion_penalty <= 0, "
                 f"got {cook_time}, {delivery_reward}, {explosion_penalty}"
             )
         self.name, self.version = name, version
         self.agents = ("player_0", "player_1")
-        self.horizon, self.cook_time = int(horizon), int(cook_time)
-        self.delivery_reward, self.explosion_penalty = float(delivery_reward), float(explosion_penalty)
+        self.horizon = int(horizon)
+        #: the one cook time of every soup, or None when it depends on the recipe (``cook_times``)
+        self.cook_time = None if cook_time is None else int(cook_time)
+        #: what every order pays, or None when it depends on the recipe (``soup_values``)
+        self.delivery_reward = None if delivery_reward is None else float(delivery_reward)
+        self.explosion_penalty = float(explosion_penalty)
+        self.defaults = tuple(defaults)  # settings the layout file left to the overcooked package's defaults
         self.grid = tuple(grid)
-        order_dicts = [{"ingredients": list(o)} for o in orders]
-        # from_grid swaps cook_time=0 / delivery_reward=0 for its defaults; from_spec rejects those values.
-        self.mdp = OvercookedGridworld.from_grid(
-            list(self.grid),
-            {"start_all_orders": order_dicts, "cook_time": self.cook_time, "delivery_reward": self.delivery_reward},
-        )
+        self.mdp = self._gridworld(orders, bonus_orders, order_bonus, recipe or {}, shaping_params)
         self._recipe_conf = self.mdp.recipe_config
-        self._orders = sorted(Recipe.from_dict(o) for o in order_dicts)
-        self.orders = frozenset(tuple(sorted(o)) for o in orders)  # the recipes that pay, as sorted ingredient tuples
+        self._orders = sorted(Recipe.from_dict(o) for o in self.mdp.start_all_orders)  # [] in the file: every recipe
+        self._bonus = sorted(Recipe.from_dict(o) for o in self.mdp.start_bonus_orders)
+        self.orders = frozenset(r.ingredients for r in self._orders)  # the recipes that pay, as sorted ingredient tuples
+        self.bonus_orders = frozenset(r.ingredients for r in self._bonus)
+        self.cook_times, self.soup_values = self._recipe_tables()
         self.start_positions: tuple[Pos, ...] = tuple(tuple(p) for p in self.mdp.start_player_positions)
         self._free = frozenset(self.mdp.get_valid_player_positions())
         self.regions = tuple(self._region(p) for p in self.start_positions)
@@ -134,7 +152,94 @@ class OvercookedGame(Game):
         self.time_feature = False  # the time-left layer (use_time_feature)
         self._obs_shape = (encoding.N_LAYERS, h, w)
         self._terrain_layers = encoding.terrain_layers(self.mdp.terrain_mtx)
+        self._start = self._start_state(start_state) if start_state is not None else None
         self.use_engine(engine)
+
+    def _gridworld(
+        self,
+        orders: Sequence[Sequence[str]],
+        bonus: Sequence[Sequence[str]],
+        order_bonus: float,
+        recipe: Mapping[str, Any],
+        shaping: Mapping[str, float] | None,
+    ) -> OvercookedGridworld:
+        """The simulator's gridworld with this kitchen's recipe settings (``GameFileError`` if it rejects them)."""
+        conf: dict[str, Any] = dict(recipe)
+        if self.cook_time is not None:
+            conf["cook_time"] = self.cook_time
+        if self.delivery_reward is not None:
+            conf["delivery_reward"] = self.delivery_reward
+        params = {
+            "start_all_orders": [{"ingredients": list(o)} for o in orders],
+            "start_bonus_orders": [{"ingredients": list(o)} for o in bonus],
+            "order_bonus": order_bonus,
+            "rew_shaping_params": None if shaping is None else dict(shaping),
+            **conf,
+        }
+        try:
+            # from_grid swaps cook_time=0 / delivery_reward=0 for its defaults; the checks above reject those values
+            return OvercookedGridworld.from_grid(list(self.grid), params)
+        except (ValueError, AssertionError) as e:
+            raise GameFileError(f"{self.name}: the overcooked simulator rejects the recipe settings: {e}") from e
+
+    def _recipe_tables(self) -> tuple[dict[tuple[str, ...], int], dict[tuple[str, ...], float]]:
+        """Every recipe's cook time and what delivering it pays, read from the simulator's own ``Recipe``.
+
+        A recipe that is not an order pays 0; a bonus order pays ``order_bonus`` times its value
+        (``OvercookedGridworld.get_recipe_value``).
+        """
+        self._activate()
+        probe = SimState([], {}, 0, self._orders, self._bonus)
+        times, values = {}, {}
+        for r in ALL_RECIPES:
+            recipe = Recipe(r)
+            times[r], values[r] = recipe.time, float(self.mdp.get_recipe_value(probe, recipe))
+        bad = {r: t for r, t in times.items() if not (isinstance(t, int) and t >= 1)}
+        if bad:
+            raise GameFileError(f"{self.name}: recipe cook times must be integers >= 1, got {bad}")
+        if max(values.values()) <= 0:  # the simulator's potting log then finds no best recipe and fails
+            raise GameFileError(f"{self.name}: every order pays 0 (the overcooked simulator needs one worth something)")
+        return times, values
+
+    def _start_state(self, raw: Mapping[str, Any]) -> KitchenState:
+        """A layout's ``start_state`` (the simulator's ``OvercookedState.to_dict`` form) as a value."""
+        self._activate()
+        try:
+            sim = OvercookedState.from_dict(dict(raw))
+            self.mdp._check_valid_state(sim)
+        except (KeyError, TypeError, ValueError, AssertionError, AttributeError) as e:
+            raise GameFileError(f"{self.name}: start_state: not a valid simulator state ({type(e).__name__}: {e})") from e
+        if len(sim.players) != 2:
+            raise GameFileError(f"{self.name}: start_state: prcli's kitchens have two chefs, the state has {len(sim.players)}")
+        for key, mine in (("all_orders", self._orders), ("bonus_orders", self._bonus)):
+            theirs = sorted(getattr(sim, key))
+            if theirs and theirs != mine:
+                raise GameFileError(
+                    f"{self.name}: start_state: its {key} {[r.ingredients for r in theirs]} differ from the layout's "
+                    f"{[r.ingredients for r in mine]} (prcli keeps one order list per kitchen)"
+                )
+        return self.from_sim(sim)
+
+    def describe(self) -> str:
+        """One line of the kitchen's settings; ``*`` marks the overcooked package's defaults (not in the layout file)."""
+
+        def mark(key: str) -> str:
+            return "*" if key in self.defaults else ""
+
+        cook = f"cook time {self.cook_time}{mark('cook_time')}" if self.cook_time is not None else "cook time per recipe"
+        parts = [f"horizon {self.horizon}{mark('horizon')}", cook]
+        orders = []
+        for r in self._orders:
+            label = "+".join(f"{i}×{r.ingredients.count(i)}" for i in INGREDIENTS if i in r.ingredients)
+            value = self.soup_values[r.ingredients]
+            pays = f"{value:g}{mark('delivery_reward')}" + (" (bonus)" if r.ingredients in self.bonus_orders else "")
+            cooks = "" if self.cook_time is not None else f" in {self.cook_times[r.ingredients]}"
+            orders.append(f"{label} pays {pays}{cooks}")
+        parts.append(("orders " if len(orders) < 9 else "every recipe: ") + ", ".join(orders))
+        if self.explosion_penalty:
+            parts.append(f"explosion penalty {self.explosion_penalty:g}")
+        note = "; * = the overcooked package's default (not in the layout file)" if self.defaults else ""
+        return f"{self.name}: " + "; ".join(parts) + note
 
     def use_time_feature(self) -> None:
         """Append a time-left layer, ``(T − t) / T`` in every cell, to both chefs' observations.
@@ -222,7 +327,9 @@ class OvercookedGame(Game):
         return ACTION_NAMES
 
     def initial_state(self) -> KitchenState:
-        """Both chefs on their start cells facing north, empty-handed; no objects; t = 0."""
+        """The layout's ``start_state``, else both chefs on their start cells facing north, empty-handed; no objects; t = 0."""
+        if self._start is not None:
+            return self._start
         return KitchenState(0, tuple(Chef(p, Direction.NORTH, None) for p in self.start_positions), ())
 
     def initial_distribution(self) -> Sequence[tuple[float, Hashable]]:
@@ -251,7 +358,7 @@ class OvercookedGame(Game):
     def observation_shape(self, agent: int) -> tuple[int, ...]:
         return self._obs_shape
 
-    def stateitem_label(self, state: Hashable) -> str:
+    def state_label(self, state: Hashable) -> str:
         s = cast(KitchenState, state)
         names = dict(zip(DIRECTIONS, "NESW", strict=True))
         chefs = " ".join(f"p{i}{c.pos}{names[c.facing]}:{item_label(c.held)}" for i, c in enumerate(s.chefs))
@@ -269,7 +376,7 @@ class OvercookedGame(Game):
         self._activate()
         players = [PlayerState(c.pos, c.facing, None if c.held is None else sim_object(c.held, c.pos)) for c in state.chefs]
         objects = {pos: sim_object(item, pos) for pos, item in state.objects}
-        return SimState(players, objects, state.t, self._orders)
+        return SimState(players, objects, state.t, self._orders, self._bonus)
 
     @staticmethod
     def from_sim(sim: OvercookedState) -> KitchenState:

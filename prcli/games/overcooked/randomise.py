@@ -49,8 +49,9 @@ def random_soup(game: OvercookedGame, kinds: list[str], rng: np.random.Generator
         ingredients = (kinds[int(rng.integers(len(kinds)))],) * n
     else:
         ingredients = tuple(sorted(kinds[int(k)] for k in rng.integers(len(kinds), size=n)))
+    cook = game.cook_times[ingredients]  # the recipe's own cook time
     if ready:
-        tick = game.cook_time
+        tick = cook
     else:  # a started soup has cooked >= 1 tick by the end of the step that started it
-        tick = -1 if rng.random() < 0.5 else int(rng.integers(1, game.cook_time + 1))
+        tick = -1 if rng.random() < 0.5 else int(rng.integers(1, cook + 1))
     return Soup(ingredients, tick)

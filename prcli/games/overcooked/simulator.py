@@ -12,12 +12,14 @@ from prcli.games.overcooked.state import Item, Pos, Soup
 class SimState(OvercookedState):
     """An ``OvercookedState`` built straight from a value; its order lists are precomputed, not re-sorted per call."""
 
-    def __init__(self, players: list[Any], objects: dict[Pos, Any], timestep: int, orders: list[Any]) -> None:
+    def __init__(
+        self, players: list[Any], objects: dict[Pos, Any], timestep: int, orders: list[Any], bonus: list[Any] | None = None
+    ) -> None:
         self.players = tuple(players)
         self.objects = objects
         self.timestep = timestep
         self._all_orders = orders
-        self._bonus_orders: list[Any] = []
+        self._bonus_orders: list[Any] = bonus or []
 
     @property
     def all_orders(self) -> list[Any]:

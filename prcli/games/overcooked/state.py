@@ -7,6 +7,7 @@ ignores extra ingredients). Also the action and ingredient names every kitchen m
 
 from __future__ import annotations
 
+from itertools import combinations_with_replacement
 from typing import NamedTuple
 
 from overcooked.mdp.actions import Action, Direction
@@ -17,6 +18,8 @@ SIM_ACTIONS = (Direction.NORTH, Direction.EAST, Direction.SOUTH, Direction.WEST,
 INGREDIENTS = ("onion", "tomato")
 DIRECTIONS: tuple[Pos, ...] = (Direction.NORTH, Direction.EAST, Direction.SOUTH, Direction.WEST)
 DEFAULT_ORDERS = (("onion",) * 3, ("tomato",) * 3)
+#: every recipe the simulator knows: 1-3 ingredients, as sorted ingredient tuples
+ALL_RECIPES: tuple[tuple[str, ...], ...] = tuple(r for n in (1, 2, 3) for r in combinations_with_replacement(INGREDIENTS, n))
 
 
 class Soup(NamedTuple):
