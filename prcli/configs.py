@@ -6,6 +6,7 @@ themselves live beside what they configure (:mod:`prcli.train.config`, :mod:`prc
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -21,16 +22,39 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
 
 
-def format_validation_error(e: ValidationError) -> str:
-    """One ``dotted.loc: message`` clause per problem, joined on one line."""
-    parts = []
+def format_validation_error(e: ValidationError, flags: Mapping[str, str] | None = None, where: str = "") -> str:
+    """One ``dotted.loc: message`` clause per problem, joined on one line.
+
+    ``flags`` maps the dotted keys that command-line options set to the options (``{"lambda": "--lambda"}``):
+    their problems name the option, not the key, and come after ``where`` (the config file)'s own. A model
+    check's ``key: message`` clauses (one error, several clauses) are told apart the same way.
+    """
+    flags = flags or {}
+    own: list[str] = []
+    given: list[str] = []
+
+    def add(loc: str, msg: str) -> None:
+        (given if loc in flags else own).append(f"{flags.get(loc, loc)}: {msg}")
+
     for err in e.errors():
-        loc = ".".join(str(x) for x in err["loc"]) or "config"
+        loc = ".".join(str(x) for x in err["loc"])
         msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
-        parts.append(f"{loc}: {msg}")
-    return "; ".join(parts)
+        if loc:
+            add(loc, msg)
+            continue
+        rest = []
+        for clause in msg.split("; "):  # a model check's "key: message" clauses
+            key, sep, text = clause.partition(": ")
+            if sep and key in flags:
+                add(key, text)
+            else:
+                rest.append(clause)
+        if rest:
+            own.append("config: " + "; ".join(rest))
+    text = "; ".join(own)
+    return "; ".join(filter(None, [f"{where}{text}" if text else "", *given]))
 
 
 def merge_mappings(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:

@@ -309,3 +309,206 @@ def test_help_paragraphs_wrap_to_the_terminal_not_to_the_source() -> None:
     # the paragraph fills its lines: no line of it stops short of the width while the next goes on
     para = lines[lines.index(next(x for x in lines if "A failing run" in x)) :][:3]
     assert all(len(x.rstrip()) > 60 for x in para[:2]), para
+
+
+# ---- a new user's second hour (issue 22) ------------------------------------------------------------
+def _interrupt_after(monkeypatch: pytest.MonkeyPatch, iteration: int, *, sigterm: bool = False) -> None:
+    """Ctrl-C (or SIGTERM) just after ``iteration`` is checkpointed and logged."""
+    import os
+    import signal
+
+    from prcli.train.trainer import AlternatingTrainer
+
+    log = AlternatingTrainer._log_metrics
+
+    def log_then_stop(self: AlternatingTrainer, row: dict[str, Any]) -> None:
+        log(self, row)
+        if row["iteration"] == iteration:
+            if sigterm:
+                os.kill(os.getpid(), signal.SIGTERM)
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(AlternatingTrainer, "_log_metrics", log_then_stop)
+
+
+@pytest.mark.parametrize(("sigterm", "code"), [(False, 130), (True, 143)])
+def test_interrupted_train_says_where_it_stopped_and_how_to_resume(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, sigterm: bool, code: int
+) -> None:
+    run = tmp_path / "run"
+    args = ["train", "--config", str(ASSETS / "tiny.yaml"), "--steps", "1024", "--out", str(run), "--no-progress"]
+    with monkeypatch.context() as m:
+        _interrupt_after(m, 1, sigterm=sigterm)
+        result = runner.invoke(app, args)
+    assert result.exit_code == code, result.output
+    expected = f"interrupted in iteration 2/2 (the checkpoint after iteration 1 is kept); continue with `prcli train --resume {run}`"
+    assert expected in " ".join(result.stderr.split()) and "Traceback" not in result.output
+    resumed = runner.invoke(app, ["train", "--resume", str(run), "--no-progress"])
+    assert resumed.exit_code == 0, resumed.output
+    assert (run / "eval.json").is_file()
+
+
+def test_interrupted_before_the_first_checkpoint_leaves_nothing_to_trip_over(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from prcli.train.trainer import AlternatingTrainer
+
+    def stop(self: AlternatingTrainer) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.chdir(tmp_path)
+    args = ["train", "--config", str(ASSETS / "tiny.yaml"), "--steps", "512", "--no-progress"]
+    with monkeypatch.context() as m:
+        m.setattr(AlternatingTrainer, "save_checkpoint", stop)
+        result = runner.invoke(app, args)
+    assert result.exit_code == 130 and "before the first checkpoint: nothing was kept" in result.stderr
+    assert not any((tmp_path / "results" / "runs").iterdir())  # the same command starts afresh, not "unfinished run"
+    assert runner.invoke(app, args).exit_code == 0
+
+
+def test_interrupted_sweep_names_the_command_that_continues_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import prcli.experiments.sweep as sweep_mod
+
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(f"base: {ASSETS / 'tiny.yaml'}\nlambda: 0.5\nseeds: [0]\nrows:\n  prim:\n    method: prim\n")
+
+    def interrupted(*args: Any, **kwargs: Any) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep_mod, "run_sweep", interrupted)
+    result = runner.invoke(app, ["sweep", str(spec), "--runs-dir", str(tmp_path / "runs"), "--seeds", "0"])
+    assert result.exit_code == 130, result.output
+    text = " ".join(result.output.split())
+    assert f"continue with `prcli sweep {spec} --runs-dir {tmp_path / 'runs'} --seeds 0`" in text
+    assert "stopped at their last checkpoint" in text and "Traceback" not in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--lambda", "-0.25"], "error: --lambda: Input should be greater than or equal to 0"),
+        (["--steps", "0"], "error: --steps: Input should be greater than or equal to 1"),
+        (["--method", "sbpr", "--lambda", "1.5"], "error: --lambda: SBPR injects with probability p = λ, which must be <= 1"),
+    ],
+)
+def test_a_bad_option_value_is_blamed_on_the_option_not_the_config(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, args: list[str], message: str
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["train", *args, "--no-progress"])
+    assert result.exit_code == 2 and message in " ".join(result.stderr.split())
+    assert "configs/" not in result.stderr and list(tmp_path.iterdir()) == []
+
+
+def test_a_bad_value_in_the_config_file_is_still_the_files(tmp_path: Path) -> None:
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text("env: attack_defense\nlambda: -1\n")
+    result = runner.invoke(app, ["train", "--config", str(cfg), "--steps", "0", "--no-progress"])
+    assert result.exit_code == 2
+    assert f"{cfg}: lambda: Input should be greater than or equal to 0; --steps: Input should be" in " ".join(result.stderr.split())
+
+
+def test_the_default_run_directory_accounts_for_steps(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A quick --steps run is another job: it neither collides with the full run nor announces before a refusal."""
+    _, (_, quick) = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--steps", "20000"])
+    assert quick == Path("results/runs/close_pot_far_pot__prim__lam0.25__seed0__steps26880")
+    _, (_, same) = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--steps", "241000"])  # rounds up to the budget
+    assert same == Path("results/runs/close_pot_far_pot__prim__lam0.25__seed0")
+    (tmp_path / same).mkdir(parents=True)  # an interrupted full run of the same method and seed
+    (tmp_path / same / "config.yaml").write_text("env: close_pot_far_pot\n")
+    _, (_, again) = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--steps", "20000"])
+    assert again == quick
+    (tmp_path / quick).mkdir(parents=True)
+    (tmp_path / quick / "config.yaml").write_text("env: close_pot_far_pot\n")
+    refused = runner.invoke(app, ["train", "--method", "prim", "--steps", "20000", "--no-progress"])
+    assert refused.exit_code == 2 and "already holds an unfinished run" in refused.stderr
+    assert refused.stdout == ""  # no "training ... roughly N min" before the refusal
+
+
+def test_the_design_cards_command_says_it_is_the_quick_set_up(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    result, _ = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--lambda", "0.25"])
+    second = " ".join(result.stdout.splitlines()[1].split()) if len(result.stdout.splitlines()) > 1 else ""
+    assert "configs/close_pot_far_pot.yaml is the quick set-up" in second and "not the procedure of Table 4" in second
+    assert "configs/table4_close_pot_far_pot.yaml reproduces Table 4" in second
+    assert (ROOT / "configs" / "table4_close_pot_far_pot.yaml").is_file()
+    other, _ = _dry_train(monkeypatch, tmp_path, ["--config", str(ASSETS / "tiny.yaml")])
+    assert "quick set-up" not in other.stdout
+
+
+def test_run_time_estimates_come_from_one_place(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The README's figures for the default job and the demo are the ones the commands say."""
+    from prcli.cli.training import describe_run_time, run_time_estimate
+    from prcli.experiments.demo import DEMO_DURATION
+    from prcli.train.config import load_config
+
+    cfg = load_config(ROOT / "configs" / "close_pot_far_pot.yaml", {"method": "prim"})
+    said = describe_run_time(run_time_estimate(cfg))
+    assert said.startswith(", roughly ") and said.endswith(" min on one core")
+    result, _ = _dry_train(monkeypatch, tmp_path, ["--method", "prim"])
+    assert result.stdout.splitlines()[0].endswith(said)
+    readme = (ROOT / "README.md").read_text()
+    assert f"(241,920 steps per chef, {said.removeprefix(', ')})" in readme
+    first_screen = readme.split("\n---\n")[0]
+    assert f"{DEMO_DURATION} after the install" in first_screen
+    demo_help = " ".join(runner.invoke(app, ["demo", "--help"], env={"COLUMNS": "200"}).stdout.split())
+    assert DEMO_DURATION in demo_help and "few minutes" not in demo_help
+    train_help = " ".join(runner.invoke(app, ["train", "--help"], env={"COLUMNS": "200"}).stdout.split())
+    assert "~10 min" not in train_help and "min per run" not in train_help
+
+
+def test_counts_are_singular_for_one(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    result, _ = _dry_train(monkeypatch, tmp_path, ["--config", str(ASSETS / "tiny.yaml"), "--steps", "500"])
+    assert "(1 iteration)" in result.stdout and "1 whole iteration of 512" in result.stdout
+    assert "1 iterations" not in result.stdout
+
+
+def test_no_option_help_is_cut_at_80_columns() -> None:
+    import typer.main
+
+    def commands(group: Any, prefix: str = "") -> list[list[str]]:
+        out = []
+        for name, cmd in group.commands.items():
+            out += commands(cmd, f"{prefix}{name} ") if hasattr(cmd, "commands") else [[*prefix.split(), name]]
+        return out
+
+    for args in commands(typer.main.get_command(app)):
+        result = runner.invoke(app, [*args, "--help"], env={"COLUMNS": "80"})
+        assert result.exit_code == 0 and "…" not in result.stdout, (args, result.stdout)
+
+
+def test_eval_says_which_agents_play_the_games_default_policy() -> None:
+    result = runner.invoke(app, ["eval", "--env", "attack_defense", "--policy", "player_0=X", "--json"])
+    assert result.exit_code == 0, result.output
+    note = " ".join(result.stderr.split())
+    assert "note: player_1 plays the game's default policy" in note and "player_0" not in note
+    json.loads(result.stdout)  # stdout stays one JSON object
+    both = runner.invoke(app, ["eval", "--env", "attack_defense", "--policy", "player_0=X", "--policy", "player_1=Y"])
+    assert both.exit_code == 0 and "default policy" not in both.stderr
+
+
+def test_eval_of_an_unfinished_run_warns_and_writes_nothing_into_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    run = tmp_path / "run"
+    with monkeypatch.context() as m:
+        _interrupt_after(m, 1)
+        args = ["train", "--config", str(ASSETS / "tiny.yaml"), "--steps", "1024", "--out", str(run), "--no-progress"]
+        assert runner.invoke(app, args).exit_code == 130
+    before = sorted(p.name for p in run.iterdir())
+    result = runner.invoke(app, ["eval", str(run), "--json"])
+    assert result.exit_code == 0, result.output
+    warning = " ".join(result.stderr.split())
+    assert f"warning: {run} is unfinished (no eval.json): evaluating its last checkpoint (iteration 1/2)" in warning
+    assert f"`prcli train --resume {run}`" in warning and "nothing is written" in warning
+    assert sorted(p.name for p in run.iterdir()) == before  # no eval_deterministic.json left to go stale
+    assert json.loads(result.stdout)["task_reward"] is not None
+
+
+def test_table_without_a_directory_says_what_is_under_results_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    run = Path("results/runs/close_pot_far_pot__prim__lam0.25__seed0")
+    run.mkdir(parents=True)
+    (run / "config.yaml").write_text("env: close_pot_far_pot\n")
+    result = runner.invoke(app, ["table"])
+    assert result.exit_code == 2
+    message = " ".join(result.stderr.split())
+    assert "no finished runs (eval.json) under results/runs/: 1 unfinished run there" in message
+    assert f"`prcli train --resume {run}`" in message and "`prcli table DIR`" in message

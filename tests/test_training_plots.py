@@ -65,6 +65,18 @@ def test_row_curves_mean_and_std_over_seeds(tmp_path: Path) -> None:
     assert c.std.tolist() == pytest.approx([np.std([1, 3, 2]), np.std([2, 4, 6]), np.std([3, 9])])
 
 
+def test_the_curves_title_says_seed_for_one(tmp_path: Path) -> None:
+    from prcli.report.training_plots import curves_title
+
+    make_curve_run(tmp_path / "one", "prim", 0, [1.0, 2.0])
+    (one,) = group_rows(find_runs(tmp_path / "one", finished_only=False))["close_pot_far_pot"]
+    assert curves_title("close_pot_far_pot", [one]).endswith("mean ± std over 1 seed")
+    make_curve_run(tmp_path / "two", "prim", 0, [1.0, 2.0])
+    make_curve_run(tmp_path / "two", "prim", 1, [1.0, 2.0])
+    (two,) = group_rows(find_runs(tmp_path / "two", finished_only=False))["close_pot_far_pot"]
+    assert curves_title("close_pot_far_pot", [one, two]).endswith("over 1/2 seeds")
+
+
 def test_plot_curves_cli_writes_a_png(tmp_path: Path) -> None:
     runs = tmp_path / "runs"
     rng = np.random.default_rng(0)

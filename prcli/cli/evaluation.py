@@ -6,7 +6,7 @@ import json
 import shlex
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
@@ -14,6 +14,10 @@ from rich.table import Table
 from prcli.cli.common import ForceOpt, boundary, console, print_table
 from prcli.errors import PrcliError
 from prcli.train.rundir import RunDir
+
+if TYPE_CHECKING:
+    from prcli.games.actors import Actor
+    from prcli.games.base import Game
 
 
 @boundary
@@ -56,6 +60,10 @@ def eval_cmd(
     if episodes < 1:
         raise PrcliError(f"--episodes must be >= 1, got {episodes}")
     cfg, game, actors = resolve_actors(run_dir, env, policy, scripted, kitchen_engine)
+    if run_dir is None:
+        _say_default_policies(game, actors)
+    elif not RunDir(run_dir).is_finished:
+        _warn_unfinished(run_dir)
     lam_value = (cfg.lam if cfg is not None else 0.0) if lam is None else lam
     aggregate = cfg.aggregate if cfg is not None else "mean"
     if samples != 1 and not (stochastic and not game.enumerable):
@@ -68,7 +76,7 @@ def eval_cmd(
 
         est = stochastic_power(game, actors, episodes=episodes, samples=samples, aggregate=aggregate).to_json()
         res["stochastic"] = est  # the bracketing estimate beside the one-rollout-per-branch numbers above
-    if run_dir is not None:
+    if run_dir is not None and RunDir(run_dir).is_finished:
         other_game = None if cfg is None or game.name == cfg.env else game.name
         atomic_write_json(RunDir(run_dir).eval_variant(other_game, stochastic), res)
     if as_json:
@@ -104,6 +112,38 @@ def eval_cmd(
             cells = [est[k][a] for k in ("task_reward", "power_plugin", "power_crossfit")]
             extra.add_row(a, *(f"{c['mean']:.4g} ± {c['ci95']:.2g}" for c in cells))
         print_table(extra)
+
+
+def _warn_unfinished(run_dir: Path) -> None:
+    """An unfinished run is evaluated at its last checkpoint, and nothing is written into it (it would go stale)."""
+    from prcli.cli.common import err_console
+    from prcli.train.runs import checkpoint_progress
+
+    progress = checkpoint_progress(run_dir)
+    at = f"iteration {progress[0]}/{progress[1]}" if progress is not None else "an unknown iteration"
+    err_console.print(
+        f"warning: {run_dir} is unfinished (no eval.json): evaluating its last checkpoint ({at}); nothing is written "
+        "into the run directory (an eval file there would go stale when the run resumes); keep this one with "
+        f"--json > FILE, or finish the run first (`prcli train --resume {run_dir}`)",
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
+def _say_default_policies(game: Game, actors: dict[int, Actor]) -> None:
+    """Name the agents that no --policy/--scripted fixed: they play the game file's own policy (on stderr)."""
+    from prcli.cli.common import err_console
+    from prcli.games.actors import GameDefaultActor
+
+    left = [game.agents[i] for i, a in sorted(actors.items()) if isinstance(a, GameDefaultActor)]
+    if left:
+        who = ", ".join(left)
+        err_console.print(
+            f"note: {who} {'plays' if len(left) == 1 else 'play'} the game's default policy (its on_policy in the game "
+            f"file; uniform where it names none); fix {'it' if len(left) == 1 else 'them'} with --policy AGENT=ACTION",
+            highlight=False,
+            soft_wrap=True,
+        )
 
 
 @boundary

@@ -151,14 +151,49 @@ def sweep_cmd(
             where = sweep.exported(run) if state == "committed" else run.run_dir
             console.print(f"{where}: {state}", highlight=False)
         return
-    with SweepDisplay(sweep, console) as display:
-        report = run_sweep(sweep, backend=backend, workers=workers, address=address, on_event=display, git_commit=git_commit)
+    from prcli.errors import sigterm_interrupts
+
+    display = SweepDisplay(sweep, console)
+    try:
+        with sigterm_interrupts(), display:
+            report = run_sweep(sweep, backend=backend, workers=workers, address=address, on_event=display, git_commit=git_commit)
+    except KeyboardInterrupt as e:
+        again = _same_command(config, backend, address, workers, runs_dir, export_dir, git_commit, rows, seeds)
+        c = display.counts
+        console.print(
+            f"interrupted: {c['done']} run(s) finished, {c['running']} stopped at their last checkpoint; "
+            f"continue with `{again}` (finished runs are skipped, stopped ones resume)",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(code=getattr(e, "exit_code", 130)) from None
     _summary(report, sweep, console)
     console.print(f"runs directory: {sweep.runs_dir}; tabulate with `prcli table {sweep.runs_dir}`", highlight=False)
     if sweep.export_dir is not None:
         console.print(f"export directory: {sweep.export_dir}", highlight=False)
     if report.failed:
         raise typer.Exit(code=1)
+
+
+def _same_command(
+    config: Path,
+    backend: str,
+    address: str | None,
+    workers: int | None,
+    runs_dir: Path | None,
+    export_dir: Path | None,
+    git_commit: bool,
+    rows: str | None,
+    seeds: str | None,
+) -> str:
+    """The ``prcli sweep`` command line that continues this sweep (the options it was given)."""
+    args = ["prcli", "sweep", str(config)]
+    for flag, value in [("--backend", None if backend == "local" else backend), ("--address", address),
+                        ("--workers", workers), ("--runs-dir", runs_dir), ("--export-dir", export_dir),
+                        ("--rows", rows), ("--seeds", seeds)]:  # fmt: skip
+        if value is not None:
+            args += [flag, str(value)]
+    return shlex.join(args + (["--git-commit"] if git_commit else []))
 
 
 def _only_rows(sweep: Sweep, rows: str) -> Sweep:
@@ -257,8 +292,10 @@ def table_cmd(
         raise PrcliError(f"--decimals must be in [0, 6], got {decimals}")
     dirs = [results_dir] if results_dir is not None else default_results_dirs()
     records = [r for d in dirs for r in find_runs(d)]
+    if not records and results_dir is None:
+        raise _nothing_finished(Path("results/runs"), sorted({c.parent for d in dirs for c in d.rglob("config.yaml")}))
     if not records:
-        raise PrcliError(f"no finished runs (eval.json) under {', '.join(map(str, dirs))}")
+        raise PrcliError(f"no finished runs (eval.json) under {results_dir}")
     command = shlex.join(["prcli", "table", *_recorded_args(sys.argv[2:])]) if sys.argv[1:2] == ["table"] else "prcli table"
     groups_by_game = group_rows(records, one_budget=True)  # a row's mean over seeds at one training budget
     tables = [build_table(game, groups, reference=reference, command=command) for game, groups in groups_by_game.items()]
@@ -270,6 +307,18 @@ def table_cmd(
         sys.stdout.write(to_markdown(t, decimals) + "\n")  # data: never wrapped to the terminal's width
     for p in paths:
         console.print(wrote(p), highlight=False, soft_wrap=True)
+
+
+def _nothing_finished(root: Path, unfinished: list[Path]) -> PrcliError:
+    """`prcli table` without a directory found no finished run under ``root``: say what is there instead."""
+    where = f"no finished runs (eval.json) under {root}/"
+    if unfinished:
+        n = len(unfinished)
+        where += (
+            f": {n} unfinished run{'s' if n > 1 else ''} there (e.g. {unfinished[0]}: continue it with "
+            f"`prcli train --resume {unfinished[0]}`)"
+        )
+    return PrcliError(f"{where}; or tabulate another directory: `prcli table DIR` (e.g. a committed sweep in results/sweeps/)")
 
 
 def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> tuple[str, Any]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -17,21 +17,37 @@ if TYPE_CHECKING:
 
 #: the job ``prcli train`` runs when neither --env nor --config is given: the paper's flagship kitchen
 DEFAULT_ENV = "close_pot_far_pot"
+#: the committed runs whose training times estimate a kitchen run's (the tables' current sweeps, current code)
+TIMING_RUNS = {
+    "close_pot_far_pot": "results/sweeps/table4_close_pot_far_pot_1200k",
+    "explosion": "results/sweeps/table5_explosion_1200k",
+}
+#: the sweep configs that reproduce the paper's tables; a game's shipped config is the quick set-up
+TABLE_CONFIGS = {
+    "close_pot_far_pot": ("Table 4", "configs/table4_close_pot_far_pot.yaml"),
+    "explosion": ("Table 5", "configs/table5_explosion.yaml"),
+}
 
 
-def _estimate(cfg: TrainConfig) -> str:
-    """A rough wall time for a kitchen run on one core, from the committed Table 4 runs; "" if none apply."""
+def run_time_estimate(cfg: TrainConfig) -> float | None:
+    """Seconds a run of ``cfg`` takes on one free core, from the committed runs in :data:`TIMING_RUNS`; None if none apply.
+
+    The one source of ``prcli train``'s "roughly N min" (and of the README's figure for the default job): the
+    median training time per env step of that sweep's runs of the same method (PRIM's where it has none),
+    times this run's steps. Ablations and other power estimators cost differently: no estimate.
+    """
     import json
     import statistics
 
     from prcli.io import REPO_ROOT
 
-    if Path(cfg.env).stem != DEFAULT_ENV:
-        return ""
-    sweep = REPO_ROOT / "results" / "sweeps" / "table4_close_pot_far_pot"
-    rates = []
+    sweep = TIMING_RUNS.get(Path(cfg.env).stem)
+    ablated = any(cfg.ablation.model_dump().values())  # every ablation is off by default (False / None)
+    if sweep is None or cfg.power_estimator != "counterfactual" or ablated:
+        return None
+    rates: list[float] = []
     for method in (cfg.method, "prim"):
-        for f in sorted(sweep.glob(f"{method}__*/eval.json")):
+        for f in sorted((REPO_ROOT / sweep).glob(f"{method}__*/eval.json")):
             t = json.loads(f.read_text()).get("training", {})
             steps = sum(t.get("env_steps", {}).values())
             if steps and t.get("elapsed_s"):
@@ -39,16 +55,62 @@ def _estimate(cfg: TrainConfig) -> str:
         if rates:
             break
     if not rates:
-        return ""
+        return None
     learners = 2 if cfg.learners is None else len(cfg.learners)
-    minutes = statistics.median(rates) * _actual_steps(cfg) * learners / 60
-    return f", roughly {minutes:.0f} min on one core" if minutes >= 1 else ", under a minute"
+    return float(statistics.median(rates) * actual_steps(cfg) * learners)
 
 
-def _actual_steps(cfg: TrainConfig) -> int:
+def describe_run_time(seconds: float | None) -> str:
+    """``", roughly 3 min on one core"``, ``", under a minute on one core"``, or "" without an estimate."""
+    if seconds is None:
+        return ""
+    minutes = round(seconds / 60)
+    return f", roughly {minutes} min on one core" if minutes >= 1 else ", under a minute on one core"
+
+
+def actual_steps(cfg: TrainConfig) -> int:
     """Env steps per learning agent the run will take: whole iterations of whole PPO rollouts."""
     rollout = cfg.ppo.n_steps * cfg.n_envs
     return cfg.iterations * -(-cfg.phase_steps // rollout) * rollout
+
+
+#: the config keys ``prcli train``'s options set, by the option's name (errors in them name the option)
+OPTION_KEYS = {
+    "--env": "env",
+    "--method": "method",
+    "--lambda": "lambda",
+    "--seed": "seed",
+    "--steps": "total_steps",
+    "--no-adversary": "ablation.no_adversary",
+    "--no-adversary-norm": "ablation.no_adversary_norm",
+    "--no-value-function": "ablation.no_value_function",
+    "--adversary-action": "ablation.fixed_adversary_action",
+    "--power-estimator": "power_estimator",
+}
+
+
+def _quick_setup_note(cfg: TrainConfig, config: Path | None) -> str | None:
+    """For a kitchen's shipped config: say that it is the quick set-up, and which config reproduces the table."""
+    from prcli.train.config import default_config_for
+
+    game = Path(cfg.env).stem
+    if game not in TABLE_CONFIGS or config is None or default_config_for(game) != config:
+        return None
+    table, sweep = TABLE_CONFIGS[game]
+    dr = "domain randomisation off" if cfg.dr_prob == 0 and cfg.dr_prob_final is None else "its domain randomisation"
+    return (
+        f"note: {config} is the quick set-up ({actual_steps(cfg):,} steps per agent, {dr}), not the procedure of "
+        f"{table}; {sweep} reproduces {table}: `prcli sweep {sweep}`"
+    )
+
+
+def _interrupted(run_dir: Path, e: KeyboardInterrupt) -> typer.Exit:
+    """Say where an interrupted run stands and how to continue it; the exit (130 for Ctrl-C, 143 for SIGTERM)."""
+    from prcli.cli.common import err_console
+    from prcli.train.runs import interruption_note
+
+    err_console.print(interruption_note(run_dir), highlight=False, soft_wrap=True)
+    return typer.Exit(code=getattr(e, "exit_code", 130))
 
 
 @boundary
@@ -76,16 +138,18 @@ def train_cmd(
         typer.Option(
             "--steps",
             help="Env steps per learning agent, rounded up to whole iterations (agent_phase_steps each, said when it "
-            "happens). Default: the config's total_steps (241,920 for the kitchen, ~10 min per run; 1,536-20,000 "
-            "is plenty on the small games).",
+            "happens). Default: the config's total_steps (241,920 for the kitchen, whose first line says roughly how "
+            "long; 1,536-20,000 is plenty on the small games). A budget other than the config's gets its own run "
+            "directory (__steps<N>).",
         ),
     ] = None,
     config: Annotated[Path | None, typer.Option("--config", help="YAML config in configs/ (CLI options override it).")] = None,
     out: Annotated[
         Path | None,
         typer.Option(
-            help="Run directory (default results/runs/<env>__<method>[__<config>|__defaults]__lam<λ>__seed<s>: "
-            "no tag for the game's shipped config)."
+            help="Run directory. Default: results/runs/ and <env>__<method>, then __<config> for a config other "
+            "than the game's shipped one (__defaults for none), __lam<λ>__seed<s>, and __steps<N> when --steps "
+            "changes the config's budget."
         ),
     ] = None,
     resume: Annotated[Path | None, typer.Option(help="Continue the interrupted run in this directory.")] = None,
@@ -115,70 +179,92 @@ def train_cmd(
 
     With neither --env nor --config: the paper's flagship kitchen (close_pot_far_pot), its shipped config.
 
-    The first line says what runs, its budget and a rough time.
+    The first line says what runs, its budget and a rough time. Ctrl-C (or SIGTERM) stops it at any point; the
+    last checkpoint is kept, and the message says how to continue (--resume).
     """
-    from prcli.errors import unknown_choice
-    from prcli.train.config import default_config_for, load_config
-    from prcli.train.rundir import train_run_name
+    from prcli.errors import sigterm_interrupts
     from prcli.train.runs import resume_run, start_run
 
-    if resume is not None:
-        given = [
-            env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function, adversary_action,
-            power_estimator,
-        ]  # fmt: skip
-        if any(v is not None for v in given):
-            raise PrcliError("--resume continues a run with its saved config; drop the other options")
-        final = resume_run(resume, progress=progress)
-        run_dir = resume
-    else:
-        if method is not None and method not in METHODS:
-            raise unknown_choice("method", method, METHODS)
-        flagship = env is None and config is None
-        if config is None and (default := default_config_for(env or DEFAULT_ENV)) is not None:
-            config = default  # the game's own base config, e.g. configs/close_pot_far_pot.yaml (CNN, DR)
-        cfg = load_config(
-            config,
-            config_overrides(
-                **{
-                    "env": env or (DEFAULT_ENV if flagship else None),
-                    "method": method,
-                    "lambda": lam,
-                    "seed": seed,
-                    "total_steps": steps,
-                    "ablation.no_adversary": no_adversary,
-                    "ablation.no_adversary_norm": no_adversary_norm,
-                    "ablation.no_value_function": no_value_function,
-                    "ablation.fixed_adversary_action": adversary_action,
-                    "power_estimator": power_estimator,
-                }
-            ),
-        )
-        from prcli.games import load_game
+    with sigterm_interrupts():
+        if resume is not None:
+            given = [
+                env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function,
+                adversary_action, power_estimator,
+            ]  # fmt: skip
+            if any(v is not None for v in given):
+                raise PrcliError("--resume continues a run with its saved config; drop the other options")
+            run_dir = resume
+            try:
+                final = resume_run(resume, progress=progress)
+            except KeyboardInterrupt as e:
+                raise _interrupted(run_dir, e) from None
+        else:
+            options = {
+                "--env": env, "--method": method, "--lambda": lam, "--seed": seed, "--steps": steps,
+                "--no-adversary": no_adversary, "--no-adversary-norm": no_adversary_norm,
+                "--no-value-function": no_value_function, "--adversary-action": adversary_action,
+                "--power-estimator": power_estimator,
+            }  # fmt: skip
+            cfg, config, run_dir = _new_run(options, config, out)
+            try:
+                final = start_run(cfg, run_dir, progress=progress)
+            except KeyboardInterrupt as e:
+                raise _interrupted(run_dir, e) from None
+    console.print_json(data=final)
+    console.print(f"run directory: {run_dir}", soft_wrap=True)
 
-        load_game(cfg.env)  # fail on an unknown game before creating anything
-        actual = _actual_steps(cfg)
-        source = f"config {config}" if config is not None else "built-in defaults (no configs/<game>.yaml)"
-        what = f"{cfg.env} {cfg.method} λ={cfg.lam:g} seed {cfg.seed}"
-        if flagship:
-            what = f"no --env or --config: the paper's flagship kitchen, {what}"
+
+def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> tuple[TrainConfig, Path | None, Path]:
+    """The config and run directory of a new ``prcli train`` run, announced (after the checks: nothing is written)."""
+    from prcli.errors import plural, unknown_choice
+    from prcli.games import load_game
+    from prcli.train.config import default_config_for, load_config
+    from prcli.train.rundir import train_run_name
+    from prcli.train.runs import refuse_existing_run
+
+    method, env = options["--method"], options["--env"]
+    if method is not None and method not in METHODS:
+        raise unknown_choice("method", method, METHODS)
+    flagship = env is None and config is None
+    if config is None and (default := default_config_for(env or DEFAULT_ENV)) is not None:
+        config = default  # the game's own base config, e.g. configs/close_pot_far_pot.yaml
+    given = {flag: value for flag, value in options.items() if value is not None}
+    flags = {OPTION_KEYS[flag]: flag for flag in given}  # a bad value the user gave is blamed on the option
+    if flagship:
+        given["--env"] = DEFAULT_ENV
+    overrides = config_overrides(**{OPTION_KEYS[flag]: value for flag, value in given.items()})
+    cfg = load_config(config, overrides, flags=flags)
+    load_game(cfg.env)  # fail on an unknown game before creating anything
+    actual = actual_steps(cfg)
+    steps_tag = None
+    if "--steps" in given:  # a budget other than the config's is another job: its own directory
+        without = config_overrides(**{OPTION_KEYS[f]: v for f, v in given.items() if f != "--steps"})
+        if actual != actual_steps(load_config(config, without, flags=flags)):
+            steps_tag = actual
+    run_dir = out if out is not None else Path("results/runs") / train_run_name(cfg, config, steps=steps_tag)
+    refuse_existing_run(run_dir)  # before the announcement: a refused run announces nothing
+    source = f"config {config}" if config is not None else "built-in defaults (no configs/<game>.yaml)"
+    what = f"{cfg.env} {cfg.method} λ={cfg.lam:g} seed {cfg.seed}"
+    if flagship:
+        what = f"no --env or --config: the paper's flagship kitchen, {what}"
+    console.print(
+        f"training {what} with {source}: {actual:,} env steps per agent ({plural(cfg.iterations, 'iteration')})"
+        f"{describe_run_time(run_time_estimate(cfg))}",
+        highlight=False,
+        soft_wrap=True,
+    )
+    if (note := _quick_setup_note(cfg, config)) is not None:
+        console.print(note, highlight=False, soft_wrap=True)
+    if actual != cfg.total_steps:
         console.print(
-            f"training {what} with {source}: {actual:,} env steps per agent ({cfg.iterations} iterations){_estimate(cfg)}",
+            f"note: {cfg.total_steps:,} steps round up to {actual:,} per agent: {plural(cfg.iterations, 'whole iteration')} "
+            f"of {actual // cfg.iterations:,} (agent_phase_steps {cfg.agent_phase_steps:,} in whole PPO rollouts of "
+            f"{cfg.ppo.n_steps} × {cfg.n_envs} envs)",
             highlight=False,
             soft_wrap=True,
         )
-        if actual != cfg.total_steps:
-            console.print(
-                f"note: {cfg.total_steps:,} steps round up to {actual:,} per agent: {cfg.iterations} whole iterations of "
-                f"{actual // cfg.iterations:,} (agent_phase_steps {cfg.agent_phase_steps:,} in whole PPO rollouts of "
-                f"{cfg.ppo.n_steps} × {cfg.n_envs} envs)",
-                highlight=False,
-                soft_wrap=True,
-            )
-        run_dir = out if out is not None else Path("results/runs") / train_run_name(cfg, config)
-        final = start_run(cfg, run_dir, progress=progress)
-    console.print_json(data=final)
-    console.print(f"run directory: {run_dir}", soft_wrap=True)
+    return cfg, config, run_dir
+
 
 
 @boundary

@@ -1,4 +1,4 @@
-"""``prcli demo``: the small default job of the README, end to end in a few minutes.
+"""``prcli demo``: the small default job of the README, end to end in about a minute (:data:`DEMO_DURATION`).
 
 1. Exact solutions and their figures on the small games (Fig 2).
 2. The task-only baseline, SBPR and PRIM trained on Larger Attack-Defense at λ = 0.3, evaluated with
@@ -17,6 +17,9 @@ from typing import Any
 
 Log = Callable[[str], object]
 
+#: how long the demo takes after the install, as the README and ``prcli demo --help`` say it (the one place): 68 s
+#: measured on a fresh clone (issue 22); the demo prints its own wall time at the end
+DEMO_DURATION = "about a minute"
 #: the kitchen's scripted strategies, in the paper's order (Sec. 7.2)
 STRATEGIES = ("assembly_line", "one_shared", "both_private")
 KITCHEN = "close_pot_far_pot"

@@ -8,7 +8,8 @@ game) and the runs directory ``sweep.json`` (row order), which ``prcli table`` a
 curves`` read; a run that trains to the end gets ``provenance.json`` (:mod:`prcli.experiments.provenance`).
 
 With an export directory each finished run is also copied there as soon as this process learns of it,
-and runs already exported are skipped (:mod:`prcli.experiments.sweep_export`).
+and runs already exported are skipped (:mod:`prcli.experiments.sweep_export`). What runs in each worker
+process is :mod:`prcli.experiments.sweep_worker`; this module is the driver.
 """
 
 from __future__ import annotations
@@ -17,46 +18,32 @@ import json
 import logging
 import multiprocessing
 import os
-import signal
 import socket
-import threading
-import time
-import traceback
 from collections import deque
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
-from prcli.errors import PrcliError, unknown_choice
-from prcli.experiments.provenance import code_at_start, cores, run_provenance, worker_info
+from prcli.errors import PrcliError, sigterm_interrupts, unknown_choice
+from prcli.experiments.provenance import cores, run_provenance
 from prcli.experiments.sweep_export import SweepExporter
 from prcli.experiments.sweep_spec import RunSpec, Sweep, config_diff
+from prcli.experiments.sweep_worker import FAILED, RUNNING, Job, execute, record_failure
 from prcli.io import atomic_write_json
-from prcli.train.config import TrainConfig, load_config
+from prcli.train.config import load_config
 from prcli.train.rundir import RunDir
 
 BACKENDS = ("local", "ray")
-FAILED, RUNNING, ROW_FILE, SWEEP_FILE = "failed.json", "running.json", "sweep_row.json", "sweep.json"
+ROW_FILE, SWEEP_FILE = "sweep_row.json", "sweep.json"
 KILLED = (
     "worker process died mid-run (killed, or out of memory?); the run resumes from its last checkpoint "
     "when the sweep is run again"
 )
 Status = Literal["skipped", "committed", "trained", "resumed", "failed"]
 RunState = Literal["new", "interrupted", "finished", "conflict", "committed", "busy"]
-
-
-@dataclass(frozen=True)
-class Job:
-    """What a worker needs for one run (plain data: it crosses a process or machine boundary)."""
-
-    run_dir: str
-    config: dict[str, Any]
-    threads: int
-    cwd: str
-    env: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -103,47 +90,6 @@ class SweepReport:
     def failed(self) -> list[RunOutcome]:
         """The runs that failed (their directories hold ``failed.json``)."""
         return [o for o in self.outcomes if o.status == "failed"]
-
-
-# ---- the worker side ----------------------------------------------------------------------
-def record_failure(run_dir: Path, message: str, tb: str = "") -> None:
-    """Write ``failed.json`` (the message, and the traceback where there is one) into the run directory."""
-    atomic_write_json(run_dir / FAILED, {"error": message, "traceback": tb, "time": time.strftime("%Y-%m-%dT%H:%M:%S")})
-
-
-def _prepare(job: Job) -> None:
-    code_at_start()  # the code this worker imported, before anything can move the checkout
-    os.environ.update(job.env)
-    os.environ.setdefault("OMP_NUM_THREADS", str(job.threads))  # before torch's first import in this worker
-    if Path(job.cwd).is_dir() and Path.cwd() != Path(job.cwd):
-        os.chdir(job.cwd)  # relative game paths in configs resolve as they did for the caller
-
-
-def execute(job: Job) -> dict[str, Any]:
-    """Train, resume or reuse one run in this process; a failing run is recorded, not raised.
-
-    Returns ``{"status": "trained" | "resumed" | "reused" | "failed", "error": ..., "elapsed_s": ..., "worker": ...}``
-    (``worker``: :func:`prcli.experiments.provenance.worker_info`).
-    """
-    _prepare(job)
-    import torch
-
-    from prcli.train.runs import run_or_reuse
-
-    torch.set_num_threads(job.threads)
-    run_dir = Path(job.run_dir)
-    started = time.time()
-    atomic_write_json(run_dir / RUNNING, {"pid": os.getpid(), "host": socket.gethostname(), "started": started})
-    try:
-        final, how = run_or_reuse(TrainConfig.model_validate(job.config), run_dir, progress=False)
-    except Exception as e:  # noqa: BLE001 - one failing run must not stop the sweep; it is recorded in failed.json
-        message = str(e) if isinstance(e, PrcliError) else f"{type(e).__name__}: {e}"
-        record_failure(run_dir, message, traceback.format_exc())
-        return {"status": "failed", "error": message}
-    finally:
-        (run_dir / RUNNING).unlink(missing_ok=True)
-    (run_dir / FAILED).unlink(missing_ok=True)
-    return {"status": how, "elapsed_s": final.get("training", {}).get("elapsed_s"), "worker": worker_info(job.threads, started)}
 
 
 # ---- the driver side ----------------------------------------------------------------------
@@ -240,27 +186,15 @@ def _terminate(ex: ProcessPoolExecutor) -> None:
 Finish = Callable[[RunOutcome], RunOutcome]
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM reached the sweep: it stops like Ctrl-C, its workers with it."""
-
-
-def _raise_terminated(signum: int, _frame: Any) -> None:
-    raise Terminated(f"signal {signum}")
-
-
 def _run_local(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent, finish: Finish) -> list[RunOutcome]:
     """One single-worker pool per slot, so a dead worker is pinned on exactly its own run.
 
     SIGTERM (``kill``, a job scheduler's stop) stops the workers too, as Ctrl-C does: without that the
-    spawned workers would outlive the sweep and go on writing into their run directories.
+    spawned workers would outlive the sweep and go on writing into their run directories (a SIGTERM
+    handler needs the main thread; from another thread, only Ctrl-C of the main one stops them).
     """
-    if threading.current_thread() is not threading.main_thread():
+    with sigterm_interrupts():
         return _run_local_pool(jobs, workers, on_event, finish)
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
-    try:
-        return _run_local_pool(jobs, workers, on_event, finish)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _run_local_pool(jobs: list[tuple[RunSpec, Job]], workers: int, on_event: OnEvent, finish: Finish) -> list[RunOutcome]:

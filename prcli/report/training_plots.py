@@ -7,6 +7,7 @@ iterations), plus the final ``eval.json`` of a run that stopped between them (a 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import EngFormatter  # noqa: E402
 
-from prcli.errors import PrcliError  # noqa: E402
+from prcli.errors import PrcliError, plural  # noqa: E402
 from prcli.io import atomic_write  # noqa: E402
 from prcli.report.run_index import RowRuns, RunRecord  # noqa: E402
 from prcli.train.rundir import RunDir
@@ -96,6 +97,15 @@ def select_rows(groups: list[RowRuns], rows: list[str] | None) -> list[RowRuns]:
     return [known[n] for n in dict.fromkeys(names)]
 
 
+def curves_title(game: str, groups: Sequence[RowRuns]) -> str:
+    """The training-curves figure's title: the game, the λ(s) and over how many seeds each row's mean is."""
+    lams = sorted({g.lam for g in groups if g.lam is not None})
+    lam_text = ", ".join(f"{x:g}" for x in lams) or "?"
+    seeds = sorted({len(g.runs) for g in groups})
+    over = "/".join(map(str, seeds)) + (" seed" if seeds == [1] else " seeds")
+    return f"{game}: PR objective during training (λ = {lam_text}); mean ± std over {over}"
+
+
 def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
     """One panel per agent, one line per row with a ±1 std band; written atomically as PNG."""
     curves = {g.row: row_curves(g) for g in groups}
@@ -116,12 +126,7 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
         ax.xaxis.set_major_formatter(EngFormatter(sep=""))
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("PR objective  U_task − λ·power")
-    lams = sorted({g.lam for g in groups if g.lam is not None})
-    lam_text = ", ".join(f"{x:g}" for x in lams) or "?"
-    seeds = sorted({len(g.runs) for g in groups})
-    fig.suptitle(
-        f"{game}: PR objective during training (λ = {lam_text}); mean ± std over {'/'.join(map(str, seeds))} seeds", fontsize=11
-    )
+    fig.suptitle(curves_title(game, groups), fontsize=11)
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(labels) - 1) // 3), 1, 1))
@@ -161,7 +166,7 @@ def plot_probe(game: str, groups: list[RowRuns], probe: str, path: Path) -> Path
             vals = [np.asarray(table[x]) for x in xs]
             mean, std = np.array([v.mean() for v in vals]), np.array([v.std() for v in vals])
             color = f"C{i % 10}"
-            ax.plot(xs, mean, color=color, lw=1.8, label=f"{g.display} ({pair.replace('_vs_', ' vs ')}, {len(g.runs)} seeds)")
+            ax.plot(xs, mean, color=color, lw=1.8, label=f"{g.display} ({pair.replace('_vs_', ' vs ')}, {plural(len(g.runs), 'seed')})")
             ax.fill_between(xs, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=color, alpha=0.18, lw=0)
             drawn += 1
     if not drawn:

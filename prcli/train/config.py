@@ -211,8 +211,14 @@ def default_config_for(env: str) -> Path | None:
         return None
 
 
-def load_config(path: Path | None = None, overrides: dict[str, Any] | None = None) -> TrainConfig:
-    """Load a YAML config (or the defaults), apply nested ``overrides`` and validate everything at once."""
+def load_config(
+    path: Path | None = None, overrides: dict[str, Any] | None = None, *, flags: dict[str, str] | None = None
+) -> TrainConfig:
+    """Load a YAML config (or the defaults), apply nested ``overrides`` and validate everything at once.
+
+    ``flags``: the command-line option behind each override's dotted key (``{"lambda": "--lambda"}``), which
+    an error in that value names instead of the config file.
+    """
     data: dict[str, Any] = {}
     if path is not None:
         from prcli.io import read_yaml_mapping
@@ -222,5 +228,4 @@ def load_config(path: Path | None = None, overrides: dict[str, Any] | None = Non
     try:
         return TrainConfig.model_validate(data)
     except ValidationError as e:
-        where = f"{path}: " if path else ""
-        raise PrcliError(f"{where}{format_validation_error(e)}") from None
+        raise PrcliError(format_validation_error(e, flags, f"{path}: " if path else "")) from None

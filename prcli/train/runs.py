@@ -15,8 +15,8 @@ from prcli.train.rundir import RunDir, load_run_config
 from prcli.train.trainer import AlternatingTrainer
 
 
-def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
-    """Train a new run into ``run_dir`` (which must not already hold a run)."""
+def refuse_existing_run(run_dir: Path) -> None:
+    """``PrcliError`` if ``run_dir`` already holds a run (finished: evaluate it; unfinished: resume it)."""
     if RunDir(run_dir).is_run:
         if RunDir(run_dir).is_finished:
             raise PrcliError(
@@ -27,6 +27,16 @@ def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> d
             f"{run_dir} already holds an unfinished run; continue it with `prcli train --resume {run_dir}` "
             "or choose another --out"
         )
+
+
+def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> dict[str, Any]:
+    """Train a new run into ``run_dir`` (which must not already hold a run).
+
+    Interrupted (Ctrl-C, SIGTERM: a ``KeyboardInterrupt``) after its first checkpoint, the run stays for
+    ``prcli train --resume``; before it, nothing is left to resume, and what it wrote is removed again
+    (a run that could not even be built, likewise), so the same command starts it afresh.
+    """
+    refuse_existing_run(run_dir)
     existed = run_dir.exists()
     try:
         trainer = AlternatingTrainer(config, run_dir, progress=progress)
@@ -35,7 +45,55 @@ def start_run(config: TrainConfig, run_dir: Path, *, progress: bool = True) -> d
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
     atomic_write_text(RunDir(run_dir).config, config.to_yaml())
-    return trainer.train()
+    try:
+        return trainer.train()
+    except KeyboardInterrupt:
+        if not _checkpointed(run_dir):
+            _remove_unstarted(run_dir, existed)
+        raise
+
+
+def _checkpointed(run_dir: Path) -> bool:
+    return RunDir(run_dir).models.is_dir() or RunDir(run_dir).models_old.is_dir()
+
+
+def _remove_unstarted(run_dir: Path, existed: bool) -> None:
+    """Undo a run that stopped before its first checkpoint: its directory, or (one given to it) its files."""
+    if not existed:
+        shutil.rmtree(run_dir, ignore_errors=True)
+        return
+    layout = RunDir(run_dir)
+    for path in (layout.config, layout.metrics):
+        path.unlink(missing_ok=True)
+    for folder in (layout.path / "logs", layout.models_tmp):
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def checkpoint_progress(run_dir: Path) -> tuple[int, int] | None:
+    """(iterations done, iterations in all) of the run's last checkpoint; None without a readable one."""
+    layout = RunDir(run_dir)
+    state_file = layout.state() if layout.models.is_dir() else layout.state(layout.models_old)
+    try:
+        state = json.loads(state_file.read_text())
+        return int(state["iteration"]), int(state["iterations"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def interruption_note(run_dir: Path) -> str:
+    """What an interrupted ``prcli train`` says: where the run stopped, what was kept, how to continue."""
+    progress = checkpoint_progress(run_dir)
+    if progress is None:
+        if RunDir(run_dir).is_run:
+            return f"interrupted; {run_dir} holds no readable checkpoint, so nothing there can be resumed"
+        return "interrupted before the first checkpoint: nothing was kept; run the same command to start afresh"
+    done, total = progress
+    if done >= total:
+        return f"interrupted before the final evaluation; `prcli train --resume {run_dir}` writes it"
+    return (
+        f"interrupted in iteration {done + 1}/{total} (the checkpoint after iteration {done} is kept); "
+        f"continue with `prcli train --resume {run_dir}`"
+    )
 
 
 def resume_run(
@@ -58,7 +116,7 @@ def resume_run(
             f"{run_dir} is finished (eval.json exists); nothing to resume — evaluate it with `prcli eval {run_dir}`, "
             "or start a new run with another --out"
         )
-    checkpointed = RunDir(run_dir).models.is_dir() or RunDir(run_dir).models_old.is_dir()
+    checkpointed = _checkpointed(run_dir)
     metrics = RunDir(run_dir).metrics
     unstarted = not metrics.is_file() or not metrics.read_text().strip()
     if not checkpointed and restart_unstarted and unstarted:
