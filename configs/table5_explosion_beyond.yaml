@@ -1,0 +1,32 @@
+# Beyond the paper's Table 5 (issue 20): PRIM with the exact power of the current determinised policies
+# (power_estimator: exact, docs/methods.md), at the procedure and budget of configs/table5_explosion.yaml
+# (1.2M steps per chef, DR from deviations 0.5 -> 0.1, the penalty curriculum over the first half, target KL
+# 0.02, entropy floor 0.005), beside Table 5's rows (same seeds). As in Close-Pot-Far-Pot
+# (configs/table4_close_pot_far_pot_beyond.yaml), λ ramps from 0 over the first half, and a tenth of the
+# visited steps are valued exactly (each carrying 10x its power: unbiased).
+#   git worktree add --detach ../snap HEAD && cd ../snap
+#   PYTHONPATH=. prcli sweep configs/table5_explosion_beyond.yaml [--seeds 0,1] --export-dir ../main/results/sweeps/table5_explosion_1200k_beyond --git-commit
+#   prcli table results/sweeps/table5_explosion_1200k_beyond
+name: table5_explosion_1200k_beyond
+export_dir: results/sweeps/table5_explosion_1200k_beyond
+base: configs/explosion.yaml
+lambda: 0.0001
+seeds: [0, 1, 2, 3, 4]
+overrides:
+  threads: 1
+  total_steps: 1_209_600
+  eval_every: 4
+  dr_prob: 0.5
+  dr_prob_final: 0.1
+  dr_source: deviation
+  penalty_ramp_steps: 604_800
+  ppo:
+    target_kl: 0.02
+    ent_coef_final: 0.005
+rows:
+  prim_exact_ramp:
+    display: PRIM, exact power, λ ramp
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_steps: 604_800
