@@ -107,8 +107,10 @@ class RunSpec:
 
     @property
     def game(self) -> str:
-        """The game's name (file stem of the config's ``env``)."""
-        return Path(self.config.env).stem
+        """The game's name (file stem of the config's ``env``; ``overcooked:NAME`` and ``module:factory`` made file-name safe)."""
+        from prcli.games.refs import env_slug
+
+        return env_slug(self.config.env)
 
     def row_json(self, sweep: str) -> dict[str, Any]:
         """What ``sweep_row.json`` in the run directory says (read by ``prcli table`` and ``plot curves``)."""

@@ -79,6 +79,9 @@ class Game(ABC):
     supports_time_feature: bool = False
     #: the team reward of one explosion (the Explosion kitchen; 0 = no explosions)
     explosion_penalty: float = 0.0
+    #: states compare (and hash) by value; False: opaque snapshots equal only to themselves (PettingZoo envs,
+    #: :mod:`prcli.games.pettingzoo_env`), which the conformance checks compare by observations and rewards
+    value_states: bool = True
 
     @property
     def num_agents(self) -> int:

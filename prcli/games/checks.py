@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable
+from collections.abc import Hashable, Sequence
 
 import numpy as np
 from pettingzoo.test import parallel_api_test
 
-from prcli.games.base import Game
+from prcli.games.base import Game, Outcome
 from prcli.games.parallel_env import GameParallelEnv
 
 
@@ -22,8 +22,22 @@ def _random_rollout(game: Game, seed: int, steps: int) -> list[tuple[Hashable, t
             env.reset()
         acts = {a: int(rng.integers(game.num_actions(i))) for i, a in enumerate(game.agents)}
         _, rew, *_ = env.step(acts)
-        out.append((env.state, tuple(rew.values())))
+        out.append((_seen(game, env.state), tuple(rew.values())))
     return out
+
+
+def _seen(game: Game, state: Hashable) -> Hashable:
+    """``state`` itself, or for opaque snapshots (``value_states`` False) what the agents observe of it."""
+    if game.value_states:
+        return state
+    return tuple(game.observation(state, i).tobytes() for i in range(game.num_agents))
+
+
+def _same_outcomes(game: Game, first: Sequence[Outcome], second: Sequence[Outcome]) -> bool:
+    if game.value_states:
+        return first == second
+    key = [[(o.prob, o.rewards, _seen(game, o.next_state)) for o in outs] for outs in (first, second)]
+    return key[0] == key[1]
 
 
 def check_transitions(game: Game, *, max_states: int = 200) -> None:
@@ -43,7 +57,7 @@ def check_transitions(game: Game, *, max_states: int = 200) -> None:
         rng = np.random.default_rng(len(seen))
         joint = tuple(int(rng.integers(game.num_actions(i))) for i in range(game.num_agents))
         first, second = game.transition(s, joint), game.transition(s, joint)
-        if hash(s) != before or first != second:
+        if hash(s) != before or not _same_outcomes(game, first, second):
             raise AssertionError(f"{game.name}: transition from {s!r} is not pure")
         if game.deterministic_transitions and len(first) != 1:
             raise AssertionError(f"{game.name}: declares deterministic transitions but {s!r} has {len(first)} outcomes")

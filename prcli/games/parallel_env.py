@@ -24,6 +24,7 @@ class GameParallelEnv(ParallelEnv[str, np.ndarray, int]):
 
     def __init__(self, game: Game) -> None:
         self.game = game
+        self.horizon = game.horizon  # the episode length, where other tools look for it (e.g. prcli's own adapter)
         self.possible_agents = list(game.agents)
         self.agents: list[str] = []
         self._obs_spaces = {

@@ -36,6 +36,7 @@ from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn
 from prcli.games.base import check_kitchen_engine
+from prcli.games.refs import env_slug
 from prcli.train.config import TrainConfig, load_config
 from prcli.train.model_files import load_ppo
 
@@ -137,7 +138,7 @@ def adversary_model_name(coplayer: str, ego: str) -> str:
 
 def run_name(cfg: TrainConfig) -> str:
     """``{env}__{method}__lam{λ}__seed{seed}`` (CleanRL-style, stable across sessions)."""
-    return f"{Path(cfg.env).stem}__{cfg.method}__lam{cfg.lam:g}__seed{cfg.seed}"
+    return f"{env_slug(cfg.env)}__{cfg.method}__lam{cfg.lam:g}__seed{cfg.seed}"
 
 
 def train_run_name(cfg: TrainConfig, config: Path | None, *, steps: int | None = None) -> str:
@@ -148,7 +149,7 @@ def train_run_name(cfg: TrainConfig, config: Path | None, *, steps: int | None =
     (env steps per agent) other than the config's, so that two different jobs never share a name.
     Sweeps and ``prcli validate`` name their runs themselves (unchanged).
     """
-    env = Path(cfg.env).stem
+    env = env_slug(cfg.env)  # a file's stem; overcooked:NAME and module:factory made file-name safe
     if config is None:
         tag = "__defaults"
     elif Path(config).stem == env and Path(config).parent.name == "configs":
