@@ -3,16 +3,16 @@
 Layers, bottom to top: the base modules (errors, io, configs), ``games``, ``exact``, ``evaluate``,
 ``train``, ``report``, ``experiments``, ``cli``. (Reports read run directories; experiments compose runs
 and their reports, e.g. the demo writes figures; nothing in ``report`` needs ``experiments``.)
-Every import counts, including those inside functions (a lazy import is still a dependency); only
-``if TYPE_CHECKING:`` blocks are exempt (annotations).
+Every import counts, including those inside functions (a lazy import is still a dependency); for the
+layers, ``if TYPE_CHECKING:`` blocks are exempt (annotations). Inside one layer's package they count too:
+a lower module never needs a higher one, and a type needed only for annotations is no reason for an
+import circle (a Protocol below both breaks it: ``games/overcooked/kitchen.py``, ``train/methods/base.py``).
 """
 
 from __future__ import annotations
 
 import ast
 from pathlib import Path
-
-import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "prcli"
 LAYERS = ["base", "games", "exact", "evaluate", "train", "report", "experiments", "cli"]
@@ -36,13 +36,14 @@ def _type_checking(node: ast.AST) -> bool:
     return isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
 
 
-def imports(path: Path, modules: set[str]) -> set[str]:
-    """The prcli modules ``path`` imports at run time (resolved to modules, not names)."""
+def imports(path: Path, modules: set[str], *, annotations: bool = False) -> set[str]:
+    """The prcli modules ``path`` imports at run time (resolved to modules, not names); with ``annotations``,
+    those its ``if TYPE_CHECKING:`` blocks import too."""
     out: set[str] = set()
 
     def visit(node: ast.AST) -> None:
         for child in ast.iter_child_nodes(node):
-            if _type_checking(child):
+            if _type_checking(child) and not annotations:
                 continue
             if isinstance(child, ast.Import):
                 out.update(a.name for a in child.names if a.name.startswith("prcli"))
@@ -56,9 +57,37 @@ def imports(path: Path, modules: set[str]) -> set[str]:
     return out
 
 
-def graph() -> dict[str, set[str]]:
+def graph(*, annotations: bool = False) -> dict[str, set[str]]:
     files = {module_name(p): p for p in PKG.rglob("*.py")}
-    return {m: imports(p, set(files)) - {m} for m, p in files.items()}
+    return {m: imports(p, set(files), annotations=annotations) - {m} for m, p in files.items()}
+
+
+def find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of ``edges`` (``[a, b, ..., a]``), or None."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def dfs(m: str) -> list[str] | None:
+        state[m] = 1
+        stack.append(m)
+        for d in sorted(edges.get(m, ())):
+            if state.get(d) == 1:
+                return [*stack[stack.index(d) :], d]
+            if d not in state and (found := dfs(d)) is not None:
+                return found
+        stack.pop()
+        state[m] = 2
+        return None
+
+    for m in sorted(edges):
+        if m not in state and (found := dfs(m)) is not None:
+            return found
+    return None
+
+
+def package(module: str) -> str:
+    """The layer package a module belongs to (``prcli.train`` for ``prcli.train.methods.prim``; base: ``prcli``)."""
+    return "prcli" if module in BASE else ".".join(module.split(".")[:2])
 
 
 def test_every_module_is_in_a_layer_and_imports_only_its_own_or_lower_layers() -> None:
@@ -72,27 +101,32 @@ def test_every_module_is_in_a_layer_and_imports_only_its_own_or_lower_layers() -
 
 
 def test_the_import_graph_has_no_cycles() -> None:
-    g = graph()
-    # a package's __init__ importing its own submodules is how a package exports; the cycle check is on
-    # the rest (a submodule importing its package's __init__ back would still be caught below)
-    edges = {m: {d for d in deps if not d.startswith(m + ".")} for m, deps in g.items()}
-    state: dict[str, int] = {}
-    stack: list[str] = []
+    # a package's __init__ importing its submodules is how a package exports, and it is an edge like any
+    # other: importing the package runs them, so a submodule that imports the package back closes a circle
+    cycle = find_cycle(graph())
+    assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
 
-    def dfs(m: str) -> None:
-        state[m] = 1
-        stack.append(m)
-        for d in sorted(edges.get(m, ())):
-            if state.get(d) == 1:
-                pytest.fail("import cycle: " + " -> ".join([*stack[stack.index(d) :], d]))
-            if d not in state:
-                dfs(d)
-        stack.pop()
-        state[m] = 2
 
-    for m in sorted(edges):
-        if m not in state:
-            dfs(m)
+def test_no_import_cycle_inside_a_package_even_through_annotations() -> None:
+    g = graph(annotations=True)
+    inside = {m: {d for d in deps if package(d) == package(m)} for m, deps in g.items()}
+    cycle = find_cycle(inside)
+    assert cycle is None, "import cycle inside a package (annotation-only imports count): " + " -> ".join(cycle or [])
+
+
+def test_the_cycle_check_sees_a_circle_made_of_annotations(tmp_path: Path) -> None:
+    """The check above can fail: two modules of one package that need each other only for a type."""
+    (tmp_path / "game.py").write_text("from prcli.games.overcooked import encoding\n")
+    (tmp_path / "encoding.py").write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from prcli.games.overcooked.game import OvercookedGame\n"
+    )
+    mods = {"prcli.games.overcooked.game", "prcli.games.overcooked.encoding"}
+    runtime = {f"prcli.games.overcooked.{n}": imports(tmp_path / f"{n}.py", mods) for n in ("game", "encoding")}
+    typed = {f"prcli.games.overcooked.{n}": imports(tmp_path / f"{n}.py", mods, annotations=True) for n in ("game", "encoding")}
+    assert find_cycle(runtime) is None
+    enc, game = "prcli.games.overcooked.encoding", "prcli.games.overcooked.game"
+    assert find_cycle(typed) == [enc, game, enc]
+    assert package("prcli.train.methods.prim") == package("prcli.train.config") == "prcli.train"
 
 
 def test_the_checker_sees_lazy_imports_and_skips_type_checking_blocks(tmp_path: Path) -> None:

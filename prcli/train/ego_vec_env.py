@@ -11,7 +11,7 @@ task return, which SB3 logs as ``rollout/ep_rew_mean``.
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from gymnasium import spaces
@@ -20,8 +20,45 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 
 from prcli.games.actors import Actor, observe, sample_actions
 from prcli.games.base import Game
-from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.state_buffer import StateBuffer
+
+# The two hooks a method plugs into this env (prcli.train.hooks adds their sum and re-exports them). They are
+# defined here, beside their one caller, so that the env needs nothing from the module that builds on it.
+
+
+class ActionHook(Protocol):
+    """Rewrites the joint actions of a vector step (rows = envs, columns = agents)."""
+
+    def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
+        """Called after envs ``env_ids`` start a new episode."""
+        ...
+
+    def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
+        """Return the joint actions to execute (may modify ``joint`` in place)."""
+        ...
+
+    def take_metrics(self) -> dict[str, float]:
+        """Counters since the last call, logged per ego and iteration (``{}``: none)."""
+        ...
+
+
+class RewardHook(Protocol):
+    """Adds an intrinsic term to the ego's reward for a vector step."""
+
+    def intrinsic(
+        self,
+        env: EgoVecEnv,
+        states: Sequence[Hashable],
+        joint: np.ndarray,
+        next_states: Sequence[Hashable],
+        rewards: np.ndarray,
+    ) -> np.ndarray:
+        """Per-env term added to the task reward ``rewards[:, env.ego]``."""
+        ...
+
+    def take_metrics(self) -> dict[str, float]:
+        """Counters since the last call, logged per ego and iteration (``{}``: none)."""
+        ...
 
 
 class EgoVecEnv(VecEnv):

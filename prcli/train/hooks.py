@@ -1,4 +1,4 @@
-"""The two hooks a method plugs into an ego's env (:mod:`prcli.train.ego_vec_env`), and their sum.
+"""The two hooks a method plugs into an ego's env (:mod:`prcli.train.ego_vec_env`, which defines them), and their sum.
 
 * an :class:`ActionHook` may replace co-player actions before the joint step (SBPR's injection);
 * a :class:`RewardHook` adds an intrinsic term to the ego's reward after it (PRIM's power penalty,
@@ -16,47 +16,16 @@ trainer logs per ego and iteration (e.g. SBPR's injected steps) without knowing 
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from prcli.train.ego_vec_env import EgoVecEnv
+# The two protocols live beside the env that calls them (so that it needs nothing from here); they are
+# re-exported here, where a method looks for them.
+from prcli.train.ego_vec_env import ActionHook, EgoVecEnv, RewardHook
 
-
-class ActionHook(Protocol):
-    """Rewrites the joint actions of a vector step (rows = envs, columns = agents)."""
-
-    def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
-        """Called after envs ``env_ids`` start a new episode."""
-        ...
-
-    def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
-        """Return the joint actions to execute (may modify ``joint`` in place)."""
-        ...
-
-    def take_metrics(self) -> dict[str, float]:
-        """Counters since the last call, logged per ego and iteration (``{}``: none)."""
-        ...
-
-
-class RewardHook(Protocol):
-    """Adds an intrinsic term to the ego's reward for a vector step."""
-
-    def intrinsic(
-        self,
-        env: EgoVecEnv,
-        states: Sequence[Hashable],
-        joint: np.ndarray,
-        next_states: Sequence[Hashable],
-        rewards: np.ndarray,
-    ) -> np.ndarray:
-        """Per-env term added to the task reward ``rewards[:, env.ego]``."""
-        ...
-
-    def take_metrics(self) -> dict[str, float]:
-        """Counters since the last call, logged per ego and iteration (``{}``: none)."""
-        ...
+__all__ = [
+    "ActionHook", "RewardHook", "SumOfRewardHooks", "combine", "hook_metrics", "restore_step_counts", "settles", "stateful_part",
+]
 
 
 class SumOfRewardHooks:

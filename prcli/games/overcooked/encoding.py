@@ -15,7 +15,7 @@ from overcooked.mdp.actions import Direction
 from prcli.games.overcooked.state import KitchenState, Soup
 
 if TYPE_CHECKING:
-    from prcli.games.overcooked.game import OvercookedGame
+    from prcli.games.overcooked.kitchen import Kitchen
 
 # Layers of the simulator's lossless_state_encoding (overcooked_mdp.py, process_for_player), in its order:
 # 0-1 own/other position, 2-5 own orientation, 6-9 other's (N, S, E, W), 10-15 terrain, then these.
@@ -31,7 +31,7 @@ def terrain_layers(terrain: list[list[str]]) -> np.ndarray:
     return np.array([[[c == t for c in row] for row in terrain] for t in TERRAIN_LAYERS], np.float32)
 
 
-def encode_both(game: OvercookedGame, state: KitchenState) -> tuple[np.ndarray, ...]:
+def encode_both(game: Kitchen, state: KitchenState) -> tuple[np.ndarray, ...]:
     """Both agents' views of the simulator's lossless encoding, ``[layer, y, x]`` (each agent's layers first)."""
     terrain = game.mdp.terrain_mtx
     shared = np.zeros(game.observation_shape(0), np.float32)

@@ -41,7 +41,7 @@ from prcli.errors import PrcliError
 from prcli.games.overcooked.state import ALL_RECIPES, INGREDIENTS, Chef, Item, KitchenState, KitchenStep, Pos, Soup
 
 if TYPE_CHECKING:
-    from prcli.games.overcooked.game import OvercookedGame
+    from prcli.games.overcooked.kitchen import Kitchen
 
 #: the moves of actions N, E, S, W (STAY and INTERACT do not move or turn a chef)
 MOVES: tuple[Pos, ...] = (Direction.NORTH, Direction.EAST, Direction.SOUTH, Direction.WEST)
@@ -73,7 +73,7 @@ class FastKitchenEngine:
         PrcliError: if :meth:`supports` names a reason the engine cannot step ``game`` exactly.
     """
 
-    def __init__(self, game: OvercookedGame) -> None:
+    def __init__(self, game: Kitchen) -> None:
         reason = self.supports(game)
         if reason is not None:
             raise PrcliError(f"{getattr(game, 'name', game)!s}: the fast kitchen engine cannot step this kitchen ({reason})")
@@ -98,7 +98,7 @@ class FastKitchenEngine:
         """None if the engine steps ``game`` exactly, else a one-line reason (then keep ``game._simulate``)."""
         if not getattr(game, "is_kitchen", False) or not hasattr(type(game), "_simulate"):
             return f"not an Overcooked kitchen (OvercookedGame) but a {type(game).__name__}"
-        game = cast("OvercookedGame", game)
+        game = cast("Kitchen", game)
         # the reference is the class that first defined the simulator step (OvercookedGame); a subclass that
         # redefines any modelled method changes the dynamics this engine reproduces
         reference = [c for c in type(game).__mro__ if "_simulate" in vars(c)][-1]

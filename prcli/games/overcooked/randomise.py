@@ -9,10 +9,10 @@ import numpy as np
 from prcli.games.overcooked.state import DIRECTIONS, INGREDIENTS, Chef, Item, KitchenState, Soup
 
 if TYPE_CHECKING:
-    from prcli.games.overcooked.game import OvercookedGame
+    from prcli.games.overcooked.kitchen import Kitchen
 
 
-def random_state(game: OvercookedGame, rng: np.random.Generator) -> KitchenState:
+def random_state(game: Kitchen, rng: np.random.Generator) -> KitchenState:
     """A random valid non-terminal state of ``game``."""
     chefs: list[Chef] = []
     for agent, region in enumerate(game.regions):
@@ -28,7 +28,7 @@ def random_state(game: OvercookedGame, rng: np.random.Generator) -> KitchenState
     return KitchenState(int(rng.integers(game.horizon)), tuple(chefs), tuple(sorted(objects)))
 
 
-def random_held(game: OvercookedGame, agent: int, rng: np.random.Generator) -> Item | None:
+def random_held(game: Kitchen, agent: int, rng: np.random.Generator) -> Item | None:
     """Nothing, an ingredient or dish ``agent`` can fetch, or a ready soup."""
     options: list[Item | None] = [None, *game.ingredients_for(agent)]
     if game.reachable_cells(agent, "D"):
@@ -40,7 +40,7 @@ def random_held(game: OvercookedGame, agent: int, rng: np.random.Generator) -> I
     return random_soup(game, kinds, rng, ready=True)
 
 
-def random_soup(game: OvercookedGame, kinds: list[str], rng: np.random.Generator, *, ready: bool) -> Soup | None:
+def random_soup(game: Kitchen, kinds: list[str], rng: np.random.Generator, *, ready: bool) -> Soup | None:
     """A soup of ``kinds`` (None: an empty pot); ``ready`` soups are cooked, others idle or cooking."""
     n = int(rng.integers(1, 4)) if ready else int(rng.integers(4))
     if n == 0:

@@ -15,16 +15,75 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar, Protocol
 
 import numpy as np
 
+from prcli.exact.power import Aggregate
 from prcli.games.actors import Actor, ValueFn
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
 
-if TYPE_CHECKING:
-    from prcli.train.config import TrainConfig
+
+class AblationOptions(Protocol):
+    """The ablation switches a method reads (``TrainConfig.ablation``)."""
+
+    @property
+    def no_adversary(self) -> bool: ...
+    @property
+    def no_adversary_norm(self) -> bool: ...
+    @property
+    def no_value_function(self) -> bool: ...
+    @property
+    def fixed_adversary_action(self) -> str | None: ...
+
+
+class PPOOptions(Protocol):
+    """The PPO settings a method reads (``TrainConfig.ppo``)."""
+
+    @property
+    def gamma(self) -> float: ...
+
+
+class NetworkOptions(Protocol):
+    """The network settings a method reads (``TrainConfig.network``)."""
+
+    @property
+    def hidden(self) -> Sequence[int]: ...
+
+
+class MethodConfig(Protocol):
+    """A run's config as a method sees it: what :meth:`Method.check` and :meth:`Method.hooks` read.
+
+    :class:`prcli.train.config.TrainConfig` satisfies it (mypy checks that wherever the config passes
+    itself, or sits in an :class:`EgoContext`). The config validates a method's options by asking the
+    registry, so the methods are typed against this Protocol rather than the config class: a type
+    needed only for annotations is no reason for an import circle. A method that reads another option
+    adds it here.
+    """
+
+    @property
+    def lam(self) -> float: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def aggregate(self) -> Aggregate: ...
+    @property
+    def adversary_sampling(self) -> str: ...
+    @property
+    def power_value(self) -> str: ...
+    @property
+    def power_estimator(self) -> str: ...
+    @property
+    def exact_power_fraction(self) -> float: ...
+    @property
+    def lambda_ramp_steps(self) -> int: ...
+    @property
+    def ablation(self) -> AblationOptions: ...
+    @property
+    def ppo(self) -> PPOOptions: ...
+    @property
+    def network(self) -> NetworkOptions: ...
 
 
 @dataclass(frozen=True)
@@ -38,7 +97,7 @@ class EgoContext:
         actors: every agent's current policy (looked up at call time, like ``adversaries``).
     """
 
-    cfg: TrainConfig
+    cfg: MethodConfig
     game: Game
     ego: int
     coplayers: Sequence[int]
@@ -58,11 +117,11 @@ class Method(ABC):
     #: whether the method learns adversaries (unless an ablation replaces them)
     adversarial: ClassVar[bool] = True
 
-    def check(self, cfg: TrainConfig) -> list[str]:
+    def check(self, cfg: MethodConfig) -> list[str]:
         """Problems with ``cfg`` for this method, as ``key: message`` clauses (empty: fine)."""
         return []
 
-    def uses_adversary(self, cfg: TrainConfig) -> bool:
+    def uses_adversary(self, cfg: MethodConfig) -> bool:
         """Whether learned adversaries are trained for ``cfg``."""
         ab = cfg.ablation
         return self.adversarial and not ab.no_adversary and ab.fixed_adversary_action is None

@@ -2,13 +2,8 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from prcli.train.hooks import ActionHook, RewardHook
-from prcli.train.methods.base import EgoContext, Method
-
-if TYPE_CHECKING:
-    from prcli.train.config import TrainConfig
+from prcli.train.methods.base import EgoContext, Method, MethodConfig
 
 
 class Baseline(Method):
@@ -18,7 +13,7 @@ class Baseline(Method):
     summary = "task reward only"
     adversarial = False
 
-    def check(self, cfg: TrainConfig) -> list[str]:
+    def check(self, cfg: MethodConfig) -> list[str]:
         ab = cfg.ablation
         if any([ab.no_adversary, ab.no_adversary_norm, ab.no_value_function, ab.fixed_adversary_action]):
             return ["ablation: the task-only baseline has no adversary or power estimate to ablate"]

@@ -24,10 +24,9 @@ from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.power_net import PowerNet
-from prcli.train.methods.base import EgoContext, Method
+from prcli.train.methods.base import EgoContext, Method, MethodConfig
 
 if TYPE_CHECKING:
-    from prcli.train.config import TrainConfig
     from prcli.train.ego_vec_env import EgoVecEnv
 
 
@@ -311,7 +310,7 @@ class PRIM(Method):
     name = "prim"
     summary = "intrinsic reward −λ·power from counterfactual steps and a value function"
 
-    def check(self, cfg: TrainConfig) -> list[str]:
+    def check(self, cfg: MethodConfig) -> list[str]:
         ab = cfg.ablation
         if cfg.power_estimator == "counterfactual" and cfg.exact_power_fraction != 1.0:
             return ["exact_power_fraction: applies to power_estimator: exact or distilled only"]
@@ -324,7 +323,7 @@ class PRIM(Method):
             ]
         return []
 
-    def uses_adversary(self, cfg: TrainConfig) -> bool:
+    def uses_adversary(self, cfg: MethodConfig) -> bool:
         return cfg.power_estimator == "counterfactual" and super().uses_adversary(cfg)
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:

@@ -13,10 +13,9 @@ import numpy as np
 from prcli.errors import check_lambda
 from prcli.games.actors import Actor, observe, sample_actions
 from prcli.train.hooks import ActionHook, RewardHook
-from prcli.train.methods.base import EgoContext, Method
+from prcli.train.methods.base import EgoContext, Method, MethodConfig
 
 if TYPE_CHECKING:
-    from prcli.train.config import TrainConfig
     from prcli.train.ego_vec_env import EgoVecEnv
 
 
@@ -71,7 +70,7 @@ class SBPR(Method):
     name = "sbpr"
     summary = "inject the learned adversary's action with probability p = λ"
 
-    def check(self, cfg: TrainConfig) -> list[str]:
+    def check(self, cfg: MethodConfig) -> list[str]:
         problems = []
         if cfg.lam > 1:
             problems.append(f"lambda: SBPR injects with probability p = λ, which must be <= 1, got {cfg.lam}")
