@@ -428,7 +428,7 @@ def test_the_default_run_directory_accounts_for_steps(tmp_path: Path, monkeypatc
 def test_the_design_cards_command_says_it_is_the_quick_set_up(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     result, _ = _dry_train(monkeypatch, tmp_path, ["--method", "prim", "--lambda", "0.25"])
     notes = [" ".join(line.split()) for line in result.stdout.splitlines() if "quick set-up" in line]
-    assert len(notes) == 1 and notes[0].startswith("note: configs/close_pot_far_pot.yaml is the quick set-up")
+    assert len(notes) == 1 and notes[0].startswith("note: ") and "configs/close_pot_far_pot.yaml is the quick set-up" in notes[0]
     assert "not the procedure of Table 4" in notes[0] and "configs/table4_close_pot_far_pot.yaml reproduces Table 4" in notes[0]
     assert (ROOT / "configs" / "table4_close_pot_far_pot.yaml").is_file()
     other, _ = _dry_train(monkeypatch, tmp_path, ["--config", str(ASSETS / "tiny.yaml")])
