@@ -216,9 +216,11 @@ def train_cmd(
 
 def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> tuple[TrainConfig, Path | None, Path]:
     """The config and run directory of a new ``prcli train`` run, announced (after the checks: nothing is written)."""
+    from prcli.configs import merge_mappings
     from prcli.errors import plural, unknown_choice
     from prcli.games import load_game
     from prcli.train.config import default_config_for, load_config
+    from prcli.train.kitchen_defaults import describe_source, kitchen_defaults
     from prcli.train.rundir import train_run_name
     from prcli.train.runs import refuse_existing_run
 
@@ -228,22 +230,27 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
     flagship = env is None and config is None
     if config is None and (default := default_config_for(env or DEFAULT_ENV)) is not None:
         config = default  # the game's own base config, e.g. configs/close_pot_far_pot.yaml
+    kitchen = kitchen_defaults(env) if config is None and env is not None else None  # a kitchen without a config
     given = {flag: value for flag, value in options.items() if value is not None}
     flags = {OPTION_KEYS[flag]: flag for flag in given}  # a bad value the user gave is blamed on the option
     if flagship:
         given["--env"] = DEFAULT_ENV
     overrides = config_overrides(**{OPTION_KEYS[flag]: value for flag, value in given.items()})
+    overrides = merge_mappings(kitchen or {}, overrides)  # the kitchen set-up under the options given
     cfg = load_config(config, overrides, flags=flags)
-    load_game(cfg.env)  # fail on an unknown game before creating anything
+    game = load_game(cfg.env)  # fail on an unknown game before creating anything
     actual = actual_steps(cfg)
     steps_tag = None
     if "--steps" in given:  # a budget other than the config's is another job: its own directory
         without = config_overrides(**{OPTION_KEYS[f]: v for f, v in given.items() if f != "--steps"})
+        without = merge_mappings(kitchen or {}, without)
         if actual != actual_steps(load_config(config, without, flags=flags)):
             steps_tag = actual
     run_dir = out if out is not None else Path("results/runs") / train_run_name(cfg, config, steps=steps_tag)
     refuse_existing_run(run_dir)  # before the announcement: a refused run announces nothing
     source = f"config {config}" if config is not None else "built-in defaults (no configs/<game>.yaml)"
+    if kitchen is not None:
+        source = describe_source(cfg.env, game.horizon)
     what = f"{cfg.env} {cfg.method} λ={cfg.lam:g} seed {cfg.seed}"
     if flagship:
         what = f"no --env or --config: the paper's flagship kitchen, {what}"
@@ -253,6 +260,8 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
         highlight=False,
         soft_wrap=True,
     )
+    if settings := game.describe():  # e.g. a kitchen's horizon, cook times and rewards, and which are defaults
+        console.print(settings, highlight=False, soft_wrap=True)
     if (note := _quick_setup_note(cfg, config)) is not None:
         console.print(note, highlight=False, soft_wrap=True)
     if actual != cfg.total_steps:

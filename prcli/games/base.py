@@ -133,6 +133,10 @@ class Game(ABC):
         """A short human-readable name for ``state`` (for reports)."""
         return repr(state)
 
+    def describe(self) -> str:
+        """One line of the settings a run should announce (a kitchen's horizon, cook times, rewards); "" if none."""
+        return ""
+
     def random_state(self, rng: np.random.Generator) -> Hashable:
         """A random valid non-terminal state (only where ``supports_random_states``)."""
         raise NotImplementedError(f"game {self.name!r} has no random states")

@@ -168,6 +168,13 @@ class PettingZooGame(Game):
     def state_label(self, state: Hashable) -> str:
         return repr(state)
 
+    def describe(self) -> str:
+        actions = " × ".join(str(self.num_actions(i)) for i in range(self.num_agents))
+        return (
+            f"{self.name}: PettingZoo env, agents {', '.join(self.agents)} ({actions} actions), horizon {self.horizon}, "
+            f"counterfactual steps from {self.snapshot_method} of the env"
+        )
+
     # ---- snapshots --------------------------------------------------------------------------
     def reset(self, seed: int) -> EnvState:
         """The state ``env.reset(seed=seed)`` leads to."""
