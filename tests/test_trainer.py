@@ -83,15 +83,19 @@ def test_resume_and_reuse_take_the_callers_threads(tmp_path: Path, monkeypatch: 
     from prcli.train.runs import run_or_reuse
 
     run, seen = tmp_path / "run", []
-    original = AlternatingTrainer.train
+    original, log = AlternatingTrainer.train, AlternatingTrainer._log_metrics
 
-    def interrupted(self):  # type: ignore[no-untyped-def]
+    def counted(self):  # type: ignore[no-untyped-def]
         seen.append(torch.get_num_threads())
-        if len(seen) == 1:
-            raise KeyboardInterrupt
         return original(self)
 
-    monkeypatch.setattr(AlternatingTrainer, "train", interrupted)
+    def interrupted_after_the_first_checkpoint(self, row):  # type: ignore[no-untyped-def]
+        log(self, row)
+        if len(seen) == 1:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(AlternatingTrainer, "train", counted)
+    monkeypatch.setattr(AlternatingTrainer, "_log_metrics", interrupted_after_the_first_checkpoint)
     with pytest.raises(KeyboardInterrupt):
         start_run(_cfg(threads=2), run, progress=False)
     out, how = run_or_reuse(_cfg(threads=1), run)
@@ -147,6 +151,17 @@ def _progress_steps(path: Path) -> list[int]:
     return [int(float(r["time/total_timesteps"])) for r in rows if r.get("time/total_timesteps")]
 
 
+def _event_steps(folder: Path) -> list[tuple[str, int]]:
+    """Every (tag, step) of the scalar summaries in the TensorBoard event files of ``folder``."""
+    from tensorboard.backend.event_processing.event_file_loader import EventFileLoader
+
+    out = []
+    for path in sorted(folder.glob("events.out.tfevents*")):
+        for event in EventFileLoader(str(path)).Load():
+            out += [(v.tag, int(event.step)) for v in event.summary.value]
+    return sorted(out)
+
+
 def test_resume_continues_sb3_progress_csv(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """An interrupted run and its resume leave one progress.csv per model, as an uninterrupted run would."""
     whole = tmp_path / "whole"
@@ -168,7 +183,13 @@ def test_resume_continues_sb3_progress_csv(tmp_path: Path, monkeypatch: pytest.M
     for name in ["agent_player_0", "agent_player_1", "adversary_player_1_vs_player_0"]:
         steps = _progress_steps(run / "logs" / name / "progress.csv")
         assert steps and steps == _progress_steps(whole / "logs" / name / "progress.csv"), name
-        assert len(list((run / "logs" / name).glob("events.out.tfevents*"))) == 2  # TensorBoard: a new file, same dir
+        # TensorBoard: one event file per model however often it was resumed, each step logged once, as in the
+        # uninterrupted run (less the train/* statistics of the update just before the checkpoint, which SB3
+        # keeps to log with the next step: a resumed model starts without them, in progress.csv too)
+        assert len(list((run / "logs" / name).glob("events.out.tfevents*"))) == 1, name
+        got, want = _event_steps(run / "logs" / name), _event_steps(whole / "logs" / name)
+        assert len(got) == len(set(got)) and set(got) <= set(want), name
+        assert {step for _, step in got} == {step for _, step in want}, name
     rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [1, 2, 3]
 

@@ -33,7 +33,7 @@ from prcli.train.callbacks import EgoStats, EntropySchedule, SettleRewards
 from prcli.train.config import PPOConfig, TrainConfig
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles, stateful_part
-from prcli.train.logs import AppendingCSVOutputFormat, truncate_progress
+from prcli.train.logs import AppendingCSVOutputFormat, merge_event_files, truncate_progress
 from prcli.train.methods import EgoContext, get_method
 from prcli.train.model_files import refuse_slim
 from prcli.train.networks import policy_kwargs
@@ -200,7 +200,8 @@ class AlternatingTrainer:
 
         Called by :meth:`train`, never at construction, so that a resume that fails to load its checkpoint
         has opened (and truncated) nothing. On a resume the CSV rows past the checkpoint are dropped first
-        (they will be recomputed); TensorBoard gets a new event file in the same directory.
+        (they will be recomputed), and the earlier sessions' TensorBoard events are folded into the first event
+        file, cut back to the checkpoint likewise; this session writes a new one, which :meth:`close_logs` folds in.
         """
         if self._logs_open:
             return
@@ -209,8 +210,18 @@ class AlternatingTrainer:
             folder.mkdir(parents=True, exist_ok=True)
             csv_path = folder / "progress.csv"
             truncate_progress(csv_path, int(model.num_timesteps))
+            merge_event_files(folder, int(model.num_timesteps))
             model.set_logger(Logger(str(folder), [AppendingCSVOutputFormat(str(csv_path)), TensorBoardOutputFormat(str(folder))]))
         self._logs_open = True
+
+    def close_logs(self) -> None:
+        """Close every model's logger, folding its TensorBoard files into one (a finished run has one per model)."""
+        if not self._logs_open:
+            return
+        for name, model in self._models().items():
+            model.logger.close()
+            merge_event_files(self.layout.logs(name))
+        self._logs_open = False
 
     def _models(self) -> dict[str, PPO]:
         out = {agent_model_name(self.game.agents[i]): m for i, m in self.agents.items()}
@@ -315,7 +326,18 @@ class AlternatingTrainer:
             row[f"adversary/probe/{name}/{self.game.agents[j]}_vs_{self.game.agents[i]}"] = float(probs[0, probe.action])
 
     def train(self) -> dict[str, Any]:
-        """Run the remaining iterations, checkpointing after each; return the final evaluation."""
+        """Run the remaining iterations, checkpointing after each; return the final evaluation.
+
+        Stopped by an exception (Ctrl-C included), the logs are closed first, so that nothing logged so far
+        is lost (TensorBoard buffers its events) and the next resume folds them in.
+        """
+        try:
+            return self._train()
+        except BaseException:
+            self.close_logs()
+            raise
+
+    def _train(self) -> dict[str, Any]:
         cfg = self.cfg
         schedules = {
             i: EntropySchedule(
@@ -386,6 +408,7 @@ class AlternatingTrainer:
             "elapsed_s": round(self.elapsed_s, 2),
             "stopped": stopped or "completed",
         }
+        self.close_logs()
         atomic_write_json(self.layout.eval, final)
         return final
 
