@@ -1,8 +1,9 @@
 """The package's layering, checked on the source: lower layers never import higher ones, and no import cycles.
 
 Layers, bottom to top: the base modules (errors, io, configs), ``games``, ``exact``, ``evaluate``,
-``train``, ``report``, ``experiments``, ``cli``. (Reports read run directories; experiments compose runs
-and their reports, e.g. the demo writes figures; nothing in ``report`` needs ``experiments``.)
+``train``, ``report``, ``experiments``, ``api`` (``prcli/api.py``, the Python API), ``cli``. (Reports read run
+directories; experiments compose runs and their reports, e.g. the demo writes figures; nothing in ``report``
+needs ``experiments``.)
 Every import counts, including those inside functions (a lazy import is still a dependency); for the
 layers, ``if TYPE_CHECKING:`` blocks are exempt (annotations). Inside one layer's package they count too:
 a lower module never needs a higher one, and a type needed only for annotations is no reason for an
@@ -15,7 +16,7 @@ import ast
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "prcli"
-LAYERS = ["base", "games", "exact", "evaluate", "train", "report", "experiments", "cli"]
+LAYERS = ["base", "games", "exact", "evaluate", "train", "report", "experiments", "api", "cli"]
 BASE = {"prcli", "prcli.errors", "prcli.io", "prcli.configs"}
 
 
