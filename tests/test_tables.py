@@ -182,36 +182,49 @@ def test_table_never_clobbers_committed_tables(tmp_path: Path, monkeypatch: pyte
 
     repo = Path(__file__).resolve().parents[1]
     shutil.copytree(repo / "results" / "tables", tmp_path / "results" / "tables")
-    committed = {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir()}
+    committed = {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir() if p.is_file()}
     monkeypatch.chdir(tmp_path)
     make_run(tmp_path / "results" / "runs", "close_pot_far_pot__prim", 0, task=1.0, power=(2.0, 2.0), meta=False)
     result = runner.invoke(app, ["table", "results/runs"])
     assert result.exit_code == 0, result.output
-    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir()} == committed
+    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir() if p.is_file()} == committed
     assert (tmp_path / "results" / "runs" / "tables" / "close_pot_far_pot.md").is_file()  # next to the input
     # an explicit --out onto the committed tables refuses (nothing written), --force replaces
     result = runner.invoke(app, ["table", "results/runs", "--out", "results/tables"])
     assert result.exit_code == 2 and "exists with different content" in result.stderr and "--force" in result.stderr
-    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir()} == committed
+    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "tables").iterdir() if p.is_file()} == committed
     assert runner.invoke(app, ["table", "results/runs", "--out", "results/tables", "--force"]).exit_code == 0
     assert (tmp_path / "results" / "tables" / "close_pot_far_pot.md").read_bytes() != committed["close_pot_far_pot.md"]
     # the same content again is not a conflict
     assert runner.invoke(app, ["table", "results/runs", "--out", "results/tables"]).exit_code == 0
 
 
-def test_committed_tables_regenerate_byte_identical(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The README's regeneration command reproduces Table 4 exactly, so it needs no --force."""
+@pytest.mark.parametrize(
+    ("sweep", "game", "tables"),
+    [
+        # results/tables/ holds the current tables (1.2M steps per chef) ...
+        ("table4_close_pot_far_pot_1200k", "close_pot_far_pot", "results/tables"),
+        ("table5_explosion_1200k", "explosion", "results/tables"),
+        # ... and results/tables/earlier_242k/ the earlier attempt's (issue 22, 10)
+        ("table4_close_pot_far_pot", "close_pot_far_pot", "results/tables/earlier_242k"),
+        ("table5_explosion", "explosion", "results/tables/earlier_242k"),
+    ],
+)
+def test_committed_tables_regenerate_byte_identical(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, sweep: str, game: str, tables: str
+) -> None:
+    """results/README.md's regeneration command reproduces Tables 4 and 5 exactly, so it needs no --force."""
     import sys
 
     repo = Path(__file__).resolve().parents[1]
-    args = ["table", str(repo / "results/sweeps/table4_close_pot_far_pot"), "--reference", "paper"]
-    monkeypatch.setattr(sys, "argv", ["prcli", "table", "results/sweeps/table4_close_pot_far_pot", "--reference", "paper"])
+    args = ["table", str(repo / "results/sweeps" / sweep), "--reference", "paper"]
+    monkeypatch.setattr(sys, "argv", ["prcli", "table", f"results/sweeps/{sweep}", "--reference", "paper"])
     result = runner.invoke(app, [*args, "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     for fmt in ("md", "tex", "csv"):
-        assert (tmp_path / f"close_pot_far_pot.{fmt}").read_bytes() == (
-            repo / f"results/tables/close_pot_far_pot.{fmt}"
-        ).read_bytes()
+        assert (tmp_path / f"{game}.{fmt}").read_bytes() == (repo / tables / f"{game}.{fmt}").read_bytes(), fmt
+    steps = {"results/tables": "1,209,600", "results/tables/earlier_242k": "241,920"}[tables]
+    assert f"| {steps} |" in (repo / tables / f"{game}.md").read_text()  # the budget says which attempt it is
 
 
 def test_repeated_seed_in_a_row_is_an_error(tmp_path: Path) -> None:

@@ -1,5 +1,5 @@
 # THE EARLIER ATTEMPT (issue 5): Table 4 at 242k steps per chef with DR off, as committed in
-# results/sweeps/table4_close_pot_far_pot/ (results/tables/close_pot_far_pot.md). Kept so that those runs stay reproducible;
+# results/sweeps/table4_close_pot_far_pot/ (results/tables/earlier_242k/close_pot_far_pot.md). Kept so that those runs stay reproducible;
 # the tables' current procedure is configs/table4_close_pot_far_pot.yaml (issue 13).
 name: table4_close_pot_far_pot   # its runs dir results/runs/table4_close_pot_far_pot/, as when it ran
 # Table 4 and Fig. 4a/4b of Li & Dennis (AAMAS 2023): Overcooked Close-Pot-Far-Pot at λ = 0.25, 5 seeds for every

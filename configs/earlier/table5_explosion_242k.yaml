@@ -1,5 +1,5 @@
 # THE EARLIER ATTEMPT (issue 5): Table 5 at 242k steps per chef with DR off, as committed in
-# results/sweeps/table5_explosion/ (results/tables/explosion.md). Kept so that those runs stay reproducible;
+# results/sweeps/table5_explosion/ (results/tables/earlier_242k/explosion.md). Kept so that those runs stay reproducible;
 # the tables' current procedure is configs/table5_explosion.yaml (issue 13).
 name: table5_explosion   # its runs dir results/runs/table5_explosion/, as when it ran
 # Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 5 seeds as in the

@@ -282,7 +282,7 @@ def table_cmd(
 
     Tables go next to their input unless --out is given; an existing table with different content is
     never replaced without --force (so `results/tables`, the committed Tables 4 and 5, stays as it is
-    unless you ask: `prcli table results/sweeps/table4_close_pot_far_pot --reference paper --out results/tables`).
+    unless you ask: `prcli table results/sweeps/table4_close_pot_far_pot_1200k --reference paper --out results/tables`).
     """
     from prcli.io import no_clobber, wrote
     from prcli.report.run_index import default_results_dirs, find_runs, group_rows
