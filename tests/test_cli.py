@@ -366,18 +366,26 @@ def test_interrupted_before_the_first_checkpoint_leaves_nothing_to_trip_over(
     assert runner.invoke(app, args).exit_code == 0
 
 
-def test_interrupted_sweep_names_the_command_that_continues_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize(("sigterm", "code"), [(False, 130), (True, 143)])
+def test_interrupted_sweep_names_the_command_that_continues_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, sigterm: bool, code: int
+) -> None:
+    import os
+    import signal
+
     import prcli.experiments.sweep as sweep_mod
 
     spec = tmp_path / "grid.yaml"
     spec.write_text(f"base: {ASSETS / 'tiny.yaml'}\nlambda: 0.5\nseeds: [0]\nrows:\n  prim:\n    method: prim\n")
 
     def interrupted(*args: Any, **kwargs: Any) -> None:
+        if sigterm:
+            os.kill(os.getpid(), signal.SIGTERM)
         raise KeyboardInterrupt
 
     monkeypatch.setattr(sweep_mod, "run_sweep", interrupted)
     result = runner.invoke(app, ["sweep", str(spec), "--runs-dir", str(tmp_path / "runs"), "--seeds", "0"])
-    assert result.exit_code == 130, result.output
+    assert result.exit_code == code, result.output
     text = " ".join(result.output.split())
     assert f"continue with `prcli sweep {spec} --runs-dir {tmp_path / 'runs'} --seeds 0`" in text
     assert "stopped at their last checkpoint" in text and "Traceback" not in result.output
