@@ -341,7 +341,8 @@ def test_interrupted_train_says_where_it_stopped_and_how_to_resume(
         _interrupt_after(m, 1, sigterm=sigterm)
         result = runner.invoke(app, args)
     assert result.exit_code == code, result.output
-    expected = f"interrupted in iteration 2/2 (the checkpoint after iteration 1 is kept); continue with `prcli train --resume {run}`"
+    expected = "interrupted in iteration 2/2 (the checkpoint after iteration 1 is kept); "
+    expected += f"continue with `prcli train --resume {run}`"
     assert expected in " ".join(result.stderr.split()) and "Traceback" not in result.output
     resumed = runner.invoke(app, ["train", "--resume", str(run), "--no-progress"])
     assert resumed.exit_code == 0, resumed.output
@@ -413,7 +414,8 @@ def test_a_bad_value_in_the_config_file_is_still_the_files(tmp_path: Path) -> No
     cfg.write_text("env: attack_defense\nlambda: -1\n")
     result = runner.invoke(app, ["train", "--config", str(cfg), "--steps", "0", "--no-progress"])
     assert result.exit_code == 2
-    assert f"{cfg}: lambda: Input should be greater than or equal to 0; --steps: Input should be" in " ".join(result.stderr.split())
+    message = " ".join(result.stderr.split())
+    assert f"{cfg}: lambda: Input should be greater than or equal to 0; --steps: Input should be" in message
 
 
 def test_the_default_run_directory_accounts_for_steps(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

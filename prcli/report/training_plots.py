@@ -166,7 +166,8 @@ def plot_probe(game: str, groups: list[RowRuns], probe: str, path: Path) -> Path
             vals = [np.asarray(table[x]) for x in xs]
             mean, std = np.array([v.mean() for v in vals]), np.array([v.std() for v in vals])
             color = f"C{i % 10}"
-            ax.plot(xs, mean, color=color, lw=1.8, label=f"{g.display} ({pair.replace('_vs_', ' vs ')}, {plural(len(g.runs), 'seed')})")
+            label = f"{g.display} ({pair.replace('_vs_', ' vs ')}, {plural(len(g.runs), 'seed')})"
+            ax.plot(xs, mean, color=color, lw=1.8, label=label)
             ax.fill_between(xs, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=color, alpha=0.18, lw=0)
             drawn += 1
     if not drawn:
