@@ -96,9 +96,13 @@ def main() -> None:
         for r in range(args.repeats):
             for n in names:
                 times[n].append(one_iteration(VARIANTS[n], args.rollouts, run))
-                print(f"  {regime} repeat {r + 1}/{args.repeats} {n}: {times[n][-1]:.3f} s / 1k steps", file=sys.stderr, flush=True)
+                print(
+                    f"  {regime} repeat {r + 1}/{args.repeats} {n}: {times[n][-1]:.3f} s / 1k steps", file=sys.stderr, flush=True
+                )
         ref = statistics.median(times["counterfactual"]) if "counterfactual" in times else float("nan")
-        print(f"\n{regime} ({'policies of ' + str(run.relative_to(ROOT)) if run else 'fresh networks'}; median of {args.repeats})")
+        print(
+            f"\n{regime} ({'policies of ' + str(run.relative_to(ROOT)) if run else 'fresh networks'}; median of {args.repeats})"
+        )
         print(f"{'variant':<20} {'s / 1k env steps':>18} {'× counterfactual':>18}")
         for n in names:
             med = statistics.median(times[n])

@@ -59,7 +59,9 @@ def _timed_states(game: MarkovGame) -> list[tuple[int, Hashable]]:
 
 
 def _greedy(actors: dict[int, Actor], game, states) -> np.ndarray:  # type: ignore[no-untyped-def]
-    return np.stack([np.asarray(actors[i].probs(states, observe(game, states, i))).argmax(axis=1) for i in range(game.num_agents)], 1)
+    return np.stack(
+        [np.asarray(actors[i].probs(states, observe(game, states, i))).argmax(axis=1) for i in range(game.num_agents)], 1
+    )
 
 
 @given(st.integers(0, 10_000), st.integers(2, 3), st.integers(1, 4), st.sampled_from(["mean", "max", "sum"]))
@@ -107,7 +109,9 @@ def test_exact_reward_equals_the_tables_ground_truth_on_a_kitchen_episode() -> N
         hook = ExactPowerReward(0.25, game, ego, actors, np.random.default_rng(1))
         np.testing.assert_allclose(hook.power(times, states, joint), truth[:, ego], atol=1e-9, rtol=0)
         order = np.r_[np.arange(len(states))[::-1], 0, 1, 2]  # any order, repeated roots: the same values
-        np.testing.assert_allclose(hook.power(times[order], [states[k] for k in order], joint[order]), truth[order, ego], atol=1e-9)
+        np.testing.assert_allclose(
+            hook.power(times[order], [states[k] for k in order], joint[order]), truth[order, ego], atol=1e-9
+        )
 
 
 class _Env:
@@ -265,7 +269,9 @@ def test_diagnose_reads_the_runs_own_estimator(tmp_path: Path) -> None:
     assert diag.setup["own_estimator"] and diag.setup["power_estimator"] == "exact"
     np.testing.assert_allclose([r.estimated_power for r in rows], [r.true_power for r in rows], atol=1e-9)
     dist_run = tmp_path / "runs" / "distilled"
-    cfg = load_config(ASSETS / "kitchen_2it.yaml", {"method": "prim", "power_estimator": "distilled", "exact_power_fraction": 0.5})
+    cfg = load_config(
+        ASSETS / "kitchen_2it.yaml", {"method": "prim", "power_estimator": "distilled", "exact_power_fraction": 0.5}
+    )
     start_run(cfg, dist_run, progress=False)
     export_runs(tmp_path / "runs", tmp_path / "out", models=True, runs=[dist_run])
     exported = sorted(p.name for p in (tmp_path / "out" / "distilled" / "models").iterdir())

@@ -314,9 +314,7 @@ def load_run_values(
     return out
 
 
-def load_run_adversaries(
-    run_dir: Path, cfg: TrainConfig, game: Game, egos: Sequence[int]
-) -> dict[tuple[int, int], Actor] | None:
+def load_run_adversaries(run_dir: Path, cfg: TrainConfig, game: Game, egos: Sequence[int]) -> dict[tuple[int, int], Actor] | None:
     """The adversaries the run's PRIM estimate used: learned (saved models), a fixed action, or None (exhaustive)."""
     pairs = [(i, j) for i in egos for j in game.coplayers(i)]
     if not cfg.uses_adversary and cfg.ablation.fixed_adversary_action is None:
@@ -348,7 +346,11 @@ def load_run_power_estimators(
             from prcli.train.methods.prim import ExactPowerReward
 
             hook = ExactPowerReward(cfg.lam, game, i, actors, np.random.default_rng(0), cfg.aggregate)
-            out[i] = lambda states, joint, h=hook: h.power(np.array([state_time(s) for s in states]), states, joint)
+
+            def exact(states: Sequence[Hashable], joint: np.ndarray, h: ExactPowerReward = hook) -> np.ndarray:
+                return h.power(np.array([state_time(s) for s in states]), states, joint)
+
+            out[i] = exact
         else:
             from prcli.train.power_net import PowerNet
 

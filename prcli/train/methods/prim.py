@@ -23,8 +23,8 @@ from prcli.exact.power import Aggregate, aggregate_power, one_step_power
 from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
-from prcli.train.power_net import PowerNet
 from prcli.train.methods.base import EgoContext, Method, MethodConfig
+from prcli.train.power_net import PowerNet
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv
@@ -237,11 +237,11 @@ class ExactPowerReward:
         joint = np.concatenate([a for _, _, a, _ in self._steps])
         weights = np.array([w for _, _, _, w in self._steps])[:, None]
         self._steps = []
-        power = np.zeros(len(states))
+        flat = np.zeros(len(states))
         chosen = np.arange(len(states)) if self.fraction >= 1 else np.flatnonzero(self.rng.random(len(states)) < self.fraction)
         if len(chosen):
-            power[chosen] = self.power(times[chosen], [states[k] for k in chosen], joint[chosen]) / self.fraction
-        power = power.reshape(steps, n)
+            flat[chosen] = self.power(times[chosen], [states[k] for k in chosen], joint[chosen]) / self.fraction
+        power = flat.reshape(steps, n)
         return -weights * power, power
 
     def take_metrics(self) -> dict[str, float]:
@@ -315,7 +315,11 @@ class PRIM(Method):
         if cfg.power_estimator == "counterfactual" and cfg.exact_power_fraction != 1.0:
             return ["exact_power_fraction: applies to power_estimator: exact or distilled only"]
         if cfg.power_estimator != "counterfactual" and (
-            ab.no_adversary or ab.no_adversary_norm or ab.no_value_function or ab.fixed_adversary_action or cfg.power_value != "critic"
+            ab.no_adversary
+            or ab.no_adversary_norm
+            or ab.no_value_function
+            or ab.fixed_adversary_action
+            or cfg.power_value != "critic"
         ):
             return [
                 f"power_estimator: {cfg.power_estimator!r} uses neither an adversary nor a value function, so the "
@@ -329,12 +333,15 @@ class PRIM(Method):
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
         cfg = ctx.cfg
         if cfg.power_estimator != "counterfactual":
-            args = (cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate)
-            kw = {"fraction": cfg.exact_power_fraction, "ramp_steps": cfg.lambda_ramp_steps}
+            frac, ramp = cfg.exact_power_fraction, cfg.lambda_ramp_steps
             if cfg.power_estimator == "exact":
-                return None, ExactPowerReward(*args, **kw)
+                return None, ExactPowerReward(
+                    cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, fraction=frac, ramp_steps=ramp
+                )
             net = PowerNet(ctx.game, ctx.ego, cfg.network.hidden, seed=cfg.seed + 7 * ctx.ego)
-            return None, DistilledPowerReward(*args, net=net, **kw)
+            return None, DistilledPowerReward(
+                cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, net=net, fraction=frac, ramp_steps=ramp
+            )
         adversaries = None if cfg.ablation.no_adversary else ctx.adversaries
         greedy = cfg.adversary_sampling == "greedy"
         return None, PrimPowerReward(
