@@ -42,8 +42,8 @@ rows:
     power_estimator: exact
     exact_power_fraction: 0.1           # a tenth of the steps valued (each carries 10x its power): 1.2M fits in a session
     lambda_ramp_steps: 604_800          # λ rises 0 -> 0.25 over the first half, as Table 5's penalty ramp
-    # Seed 1 stopped at iteration 33 (results/pilots/exact_power_ramp_partial): its task return rose to 28 and fell
-    # to 6 as λ grew. At λ = 0.25 a team that never cooks (objective 0) beats every learned row of Table 4 (baseline
+    # Stopped at iteration 33 (seed 1) and 32 (seed 0) (results/pilots/exact_power_ramp_partial): the task return rose
+    # to 28 / 15 and fell to 6 / 4 as λ grew past ~0.13. At λ = 0.25 a team that never cooks (objective 0) beats every learned row of Table 4 (baseline
     # -700, SBPR -476 per team): the exact objective itself prefers not cooking to cooking with this kitchen's power.
   prim_exact_ramp_lam0.025:
     display: PRIM, exact power, λ ramp, λ = 0.025
