@@ -52,6 +52,13 @@ rows:
     power_estimator: exact
     exact_power_fraction: 0.1
     lambda_ramp_steps: 604_800
+  prim_exact_ramp_lam0.1:
+    display: PRIM, exact power, λ ramp, λ = 0.1
+    method: prim
+    lambda: 0.1                         # cooking beats not cooking iff a chef's power < task / λ = 1,400 (baseline ~1,900)
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_steps: 604_800
   prim_taskv:
     display: PRIM + task-only value TD(0.95)
     method: prim
