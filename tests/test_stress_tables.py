@@ -46,6 +46,10 @@ def test_stress_table_and_figure(tmp_path: Path) -> None:
     x, y = rows["| X__q0.0 | player_0"], rows["| Y__q0.0 | player_0"]
     assert x.split(" | ")[2] == "3 ± 0" and y.split(" | ")[2] == "2 ± 0"
     assert x.endswith("k=1: 3 |") and y.endswith("k=1: 0 |")  # X carries 3 power, Y none (prcli solve's answer)
+    bars = tmp_path / "bars.png"
+    result = runner.invoke(app, ["stress-table", *map(str, files[::2]), "--out", str(tmp_path / "t2.md"), "--figure", str(bars)])
+    assert result.exit_code == 0, result.output
+    assert bars.read_bytes()[:4] == b"\x89PNG" and f"--figure {bars}" in (tmp_path / "t2.md").read_text()
     png = tmp_path / "f.png"
     result = runner.invoke(app, ["plot", "stress", *map(str, files), "--out", str(png)])
     assert result.exit_code == 0, result.output

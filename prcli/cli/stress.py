@@ -164,17 +164,26 @@ def _print_table(res: dict[str, Any]) -> None:
 def stress_table_cmd(
     results: Annotated[list[Path], typer.Argument(help="`prcli stress --out` JSON files of one game (one per policy).")],
     out: Annotated[Path, typer.Option(help="Markdown file to write.")],
+    figure: Annotated[
+        Path | None, typer.Option(help="Also draw the table: each policy's drop per fault, and power against drop (PNG).")
+    ] = None,
     force: ForceOpt = False,
 ) -> None:
     """Tabulate stress results: rows = policies (methods), columns = fault models."""
     from prcli.io import atomic_write_text, no_clobber, wrote
-    from prcli.report.stress_tables import load_results, stress_markdown
+    from prcli.report.stress_tables import load_results, plot_stress_drops, stress_markdown
 
     loaded = load_results(results)
     command = "prcli stress-table " + " ".join(str(p) for p in results) + f" --out {out}"
+    if figure is not None:
+        command += f" --figure {figure}"
     with no_clobber(force):
         atomic_write_text(out, stress_markdown(loaded, command))
+        if figure is not None:
+            plot_stress_drops(loaded, figure)
     console.print(wrote(out), highlight=False)
+    if figure is not None:
+        console.print(wrote(figure), highlight=False)
 
 
 @boundary

@@ -117,3 +117,57 @@ def plot_stress(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
     atomic_write(path, save)
     plt.close(fig)
     return path
+
+
+def plot_stress_drops(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
+    """The table as a figure: per ego, each policy's mean drop under each fault (bars, ± std), and its 1-step power.
+
+    Left panels: grouped bars, one group per fault model, one bar per policy. Right panel: each (policy, ego)'s
+    1-step power (the adversarial fault's ``power``, when the results have it) against its mean drop over the
+    faults, the question the table asks: does lower power mean a smaller loss under faults?
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from prcli.io import atomic_write
+
+    faults = [f["name"] for f in results[0][1]["faults"]]
+    egos = list(results[0][1]["faults"][0]["egos"])
+    fig, axes = plt.subplots(1, len(egos) + 1, figsize=(5.2 * (len(egos) + 1), 4.2), squeeze=False)
+    width = 0.8 / max(1, len(results))
+    points: list[tuple[str, str, float, float]] = []
+    for col, ego in enumerate(egos):
+        ax = axes[0][col]
+        for b, (label, res) in enumerate(results):
+            by_name = {f["name"]: f for f in res["faults"]}
+            drops = [by_name[name]["egos"][ego]["drop"] for name in faults]
+            xs = np.arange(len(faults)) + (b - (len(results) - 1) / 2) * width
+            ax.bar(xs, [d["mean"] for d in drops], width, yerr=[d["std"] for d in drops], capsize=2, label=label, alpha=0.85)
+            power = next((by_name[n]["egos"][ego]["power"]["mean"] for n in faults if by_name[n]["egos"][ego].get("power")), None)
+            if power is not None:
+                points.append((label, ego, float(power), float(np.mean([d["mean"] for d in drops]))))
+        ax.set_xticks(np.arange(len(faults)), faults, fontsize=8)
+        ax.set_ylabel(f"drop in {ego}'s return (fault-free − faulted)")
+        ax.set_title(f"ego {ego}: loss under each fault (mean ± std)", fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=7)
+    ax = axes[0][-1]
+    for label, ego, power, drop in points:
+        ax.scatter(power, drop, s=30)
+        ax.annotate(f"{label} / {ego}", (power, drop), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.set_xlabel("1-step power on the ego (adversarial fault's k = 1)")
+    ax.set_ylabel("mean drop over the faults")
+    ax.set_title("does lower power mean a smaller loss?", fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.suptitle(f"{results[0][1]['game']}: what a faulty co-player costs each team", fontsize=11)
+    fig.tight_layout()
+
+    def save(tmp: Path) -> None:
+        fig.savefig(tmp, dpi=120, format="png")
+
+    atomic_write(path, save)
+    plt.close(fig)
+    return path
