@@ -195,6 +195,16 @@ class ExactPowerReward:
         env.last_power = np.zeros(len(states))  # known at rollout end (settle)
         return np.zeros(len(states))
 
+    def _take_steps(self) -> tuple[int, int, np.ndarray, list[Hashable], np.ndarray, np.ndarray]:
+        """The recorded steps, flattened step-major, and cleared: ``(steps, n_envs, t, s, a, weight (steps, 1))``."""
+        steps, n = len(self._steps), len(self._steps[0][1])
+        times = np.concatenate([t for t, _, _, _ in self._steps])
+        states = [s for _, st, _, _ in self._steps for s in st]
+        joint = np.concatenate([a for _, _, a, _ in self._steps])
+        weights = np.array([w for _, _, _, w in self._steps])[:, None]
+        self._steps = []
+        return steps, n, times, states, joint, weights
+
     def power(self, times: np.ndarray, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
         """``power_t`` of each step ``(t, s_t, a_t)`` (one engine run for all of them)."""
         game, ego = self.game, self.ego
@@ -231,12 +241,7 @@ class ExactPowerReward:
         """
         if not self._steps:
             return np.zeros((0, 0)), np.zeros((0, 0))
-        steps, n = len(self._steps), len(self._steps[0][1])
-        times = np.concatenate([t for t, _, _, _ in self._steps])
-        states = [s for _, st, _, _ in self._steps for s in st]
-        joint = np.concatenate([a for _, _, a, _ in self._steps])
-        weights = np.array([w for _, _, _, w in self._steps])[:, None]
-        self._steps = []
+        steps, n, times, states, joint, weights = self._take_steps()
         flat = np.zeros(len(states))
         chosen = np.arange(len(states)) if self.fraction >= 1 else np.flatnonzero(self.rng.random(len(states)) < self.fraction)
         if len(chosen):
@@ -273,12 +278,7 @@ class DistilledPowerReward(ExactPowerReward):
     def settle(self) -> tuple[np.ndarray, np.ndarray]:
         if not self._steps:
             return np.zeros((0, 0)), np.zeros((0, 0))
-        steps, n = len(self._steps), len(self._steps[0][1])
-        times = np.concatenate([t for t, _, _, _ in self._steps])
-        states = [s for _, st, _, _ in self._steps for s in st]
-        joint = np.concatenate([a for _, _, a, _ in self._steps])
-        weights = np.array([w for _, _, _, w in self._steps])[:, None]
-        self._steps = []
+        steps, n, times, states, joint, weights = self._take_steps()
         labelled = self.rng.random(len(states)) < self.fraction
         chosen = np.flatnonzero(labelled)
         labels = self.power(times[chosen], [states[k] for k in chosen], joint[chosen])
