@@ -59,6 +59,17 @@ rows:
     power_estimator: exact
     exact_power_fraction: 0.1
     lambda_ramp_steps: 604_800
+  # The same with the penalty held off until the team knows the task: the baseline's task is learnt by iteration
+  # ~40 of 90 (training return 105 / 61 on seeds 0 / 1), so λ stays 0 for the first 604,800 steps (45 iterations,
+  # exact power not computed there), rises to λ over the next 302,400 and holds for the last 302,400.
+  prim_exact_late_lam0.1:
+    display: PRIM, exact power, late λ ramp, λ = 0.1
+    method: prim
+    lambda: 0.1
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
   prim_taskv:
     display: PRIM + task-only value TD(0.95)
     method: prim

@@ -158,6 +158,41 @@ def test_lambda_ramp_rises_linearly_to_lambda() -> None:
     assert weights == [0.0, 0.25, 0.5, 0.5, 0.5, 0.5] and hook.steps == 12
 
 
+def test_lambda_ramp_start_holds_the_penalty_off_then_ramps() -> None:
+    from prcli.train.methods.prim import LambdaRamp
+
+    ramp = LambdaRamp(0.4, ramp_steps=4, start_steps=6)
+    got = []
+    for steps in range(0, 14, 2):
+        ramp.steps = steps
+        got.append((ramp.started(), round(ramp.weight(), 12)))
+    assert got == [(False, 0.0), (False, 0.0), (False, 0.0), (True, 0.0), (True, 0.2), (True, 0.4), (True, 0.4)]
+    step = LambdaRamp(0.4, ramp_steps=0, start_steps=6)  # no ramp: a step from 0 to λ at the start
+    step.steps = 5
+    assert step.weight() == 0.0
+    step.steps = 6
+    assert step.weight() == 0.4
+
+
+def test_exact_power_before_the_ramp_start_computes_nothing_and_after_it_the_truth() -> None:
+    """Steps before ``ramp_start`` are not valued (power 0, reward 0); the later ones get the engine's power."""
+    game, actors, states, truth = _kitchen()
+    states, truth, joint = states[:20], truth[:20, 1], _greedy(actors, game, states[:20])
+    hook = ExactPowerReward(0.25, game, 1, actors, np.random.default_rng(0), ramp_start=8)
+    calls: list[int] = []
+    engine_power = hook.power
+    hook.power = lambda t, s, a: (calls.append(len(s)), engine_power(t, s, a))[1]  # type: ignore[method-assign]
+    _feed(hook, game, states, joint)
+    rewards, power = hook.settle()
+    assert calls == [12]  # only the 12 steps from the start on reach the engine
+    np.testing.assert_allclose(power[:8, 0], 0.0)
+    np.testing.assert_allclose(power[8:, 0], truth[8:], atol=1e-9)
+    np.testing.assert_allclose(rewards, -0.25 * power, atol=1e-12)
+    hook.steps = 0  # a rollout wholly before the start: no engine call at all
+    _feed(hook, game, states[:8], joint[:8])
+    assert hook.settle()[1].tolist() == [[0.0]] * 8 and calls == [12]
+
+
 @pytest.mark.parametrize("method", ["baseline", "prim"])
 def test_the_estimator_option_leaves_the_default_runs_byte_identical(tmp_path: Path, method: str) -> None:
     """metrics.jsonl and eval.json of 2 kitchen iterations as main 3927ad8 wrote them (timings aside)."""
@@ -192,6 +227,7 @@ def test_prim_with_exact_power_learns_the_power_regularised_action(tmp_path: Pat
         ({"method": "prim", "exact_power_fraction": 0.5}, "exact_power_fraction: applies to power_estimator: exact"),
         ({"method": "prim", "power_estimator": "exact", "exact_power_fraction": 0}, "exact_power_fraction"),
         ({"method": "sbpr", "lambda_ramp_steps": 100}, "lambda_ramp_steps: applies to PRIM only"),
+        ({"method": "baseline", "lambda_ramp_start": 100}, "lambda_ramp_start: applies to PRIM only"),
         ({"method": "prim", "power_estimator": "oracle"}, "power_estimator"),
     ],
 )

@@ -114,6 +114,12 @@ class TrainConfig(Strict):
         description="PRIM: env steps per agent over which the penalty weight rises linearly from 0 to λ, so the "
         "team learns the task before the penalty bites (0: λ from the start). Evaluations always use λ.",
     )
+    lambda_ramp_start: int = Field(
+        0,
+        ge=0,
+        description="PRIM: env steps per agent with no penalty before the λ ramp (or, without one, λ itself) begins, "
+        "so the team learns the task first; the exact and distilled estimators compute nothing there.",
+    )
     task_value_lambda: float = Field(
         0.0,
         ge=0,

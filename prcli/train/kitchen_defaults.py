@@ -19,7 +19,14 @@ from prcli.io import read_yaml_mapping
 #: the kitchen whose shipped config is the set-up of every kitchen without one
 BASE_KITCHEN = "close_pot_far_pot"
 #: the keys counted in env steps (per env or per agent), scaled by T / T_base
-STEP_KEYS = ("total_steps", "agent_phase_steps", "shaping_anneal_steps", "penalty_ramp_steps", "lambda_ramp_steps")
+STEP_KEYS = (
+    "total_steps",
+    "agent_phase_steps",
+    "shaping_anneal_steps",
+    "penalty_ramp_steps",
+    "lambda_ramp_steps",
+    "lambda_ramp_start",
+)
 PPO_STEP_KEYS = ("n_steps", "batch_size")
 
 

@@ -19,8 +19,9 @@ class Baseline(Method):
             return ["ablation: the task-only baseline has no adversary or power estimate to ablate"]
         if cfg.power_estimator != "counterfactual":
             return ["power_estimator: applies to PRIM only (the task-only baseline estimates no power)"]
-        if cfg.lambda_ramp_steps:
-            return ["lambda_ramp_steps: applies to PRIM only (the task-only baseline has no penalty)"]
+        for key in ("lambda_ramp_steps", "lambda_ramp_start"):
+            if getattr(cfg, key):
+                return [f"{key}: applies to PRIM only (the task-only baseline has no penalty)"]
         return []
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:

@@ -31,16 +31,25 @@ if TYPE_CHECKING:
 
 
 class LambdaRamp:
-    """The penalty weight ``λ·min(1, steps / ramp_steps)`` (``ramp_steps`` 0: λ throughout); ``steps`` are the ego's env steps."""
+    """The penalty weight ``λ·clip((steps − start_steps) / ramp_steps, 0, 1)``; ``steps`` are the ego's env steps.
 
-    def __init__(self, lam: float, ramp_steps: int = 0) -> None:
-        self.lam, self.ramp_steps = check_lambda(lam), ramp_steps
+    ``start_steps`` 0 and ``ramp_steps`` 0: λ throughout; ``ramp_steps`` 0 alone: 0 before ``start_steps``, λ after.
+    """
+
+    def __init__(self, lam: float, ramp_steps: int = 0, start_steps: int = 0) -> None:
+        self.lam, self.ramp_steps, self.start_steps = check_lambda(lam), ramp_steps, start_steps
         self.steps = 0  # restored from the ego's step count on resume (trainer.load_checkpoint)
 
+    def started(self) -> bool:
+        """Whether the penalty is on (``steps ≥ start_steps``); before, the exact and distilled estimators compute nothing."""
+        return self.steps >= self.start_steps
+
     def weight(self) -> float:
+        if not self.started():
+            return 0.0
         if self.ramp_steps <= 0:
             return self.lam
-        return self.lam * min(1.0, self.steps / self.ramp_steps)
+        return self.lam * min(1.0, (self.steps - self.start_steps) / self.ramp_steps)
 
 
 class PrimPowerReward:
@@ -70,9 +79,10 @@ class PrimPowerReward:
         *,
         greedy: bool = True,
         ramp_steps: int = 0,
+        ramp_start: int = 0,
     ) -> None:
         self.lam = check_lambda(lam)
-        self.ramp = LambdaRamp(lam, ramp_steps)
+        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start)
         self.value, self.adversaries = value, adversaries
         self.coplayers = list(coplayers)
         self.gamma, self.rng, self.greedy = gamma, rng, greedy
@@ -159,6 +169,8 @@ class ExactPowerReward:
         actors: every agent's current policy (looked up at call time).
         fraction: value a random fraction of the steps, each carrying ``power / fraction`` (the others 0).
         ramp_steps: the penalty weight rises linearly from 0 to λ over this many of the ego's env steps.
+        ramp_start: the ego's env steps before the ramp begins: the penalty is 0 and nothing is computed
+            (the logged power estimate is 0 there); the draws of ``fraction`` are over the other steps.
     """
 
     def __init__(
@@ -172,15 +184,17 @@ class ExactPowerReward:
         *,
         fraction: float = 1.0,
         ramp_steps: int = 0,
+        ramp_start: int = 0,
     ) -> None:
         if not 0 < fraction <= 1:
             raise ValueError(f"fraction must be in (0, 1], got {fraction}")
         self.lam = check_lambda(lam)
-        self.ramp = LambdaRamp(lam, ramp_steps)
+        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start)
         self.game, self.ego, self.actors, self.rng = game, ego, actors, rng
         self.aggregate: Aggregate = aggregate
         self.fraction = fraction
-        self._steps: list[tuple[np.ndarray, list[Hashable], np.ndarray, float]] = []  # (t, states, joint, weight) per vector step
+        # (t, states, joint, weight, penalty on) per vector step
+        self._steps: list[tuple[np.ndarray, list[Hashable], np.ndarray, float, bool]] = []
 
     def intrinsic(
         self,
@@ -190,20 +204,33 @@ class ExactPowerReward:
         next_states: Sequence[Hashable],
         rewards: np.ndarray,
     ) -> np.ndarray:
-        self._steps.append((np.array(env.t, dtype=int), list(states), np.array(joint, dtype=int), self.ramp.weight()))
+        ramp = self.ramp
+        self._steps.append((np.array(env.t, dtype=int), list(states), np.array(joint, dtype=int), ramp.weight(), ramp.started()))
         self.ramp.steps += len(states)
         env.last_power = np.zeros(len(states))  # known at rollout end (settle)
         return np.zeros(len(states))
 
-    def _take_steps(self) -> tuple[int, int, np.ndarray, list[Hashable], np.ndarray, np.ndarray]:
-        """The recorded steps, flattened step-major, and cleared: ``(steps, n_envs, t, s, a, weight (steps, 1))``."""
+    def _take_steps(self) -> tuple[int, int, np.ndarray, list[Hashable], np.ndarray, np.ndarray, np.ndarray]:
+        """The recorded steps, flattened step-major, and cleared.
+
+        Returns ``(steps, n_envs, t, s, a, weight (steps, 1), on)``; ``on`` (flat) marks the steps at which
+        the penalty had started (all of them without ``ramp_start``): only those are valued.
+        """
         steps, n = len(self._steps), len(self._steps[0][1])
-        times = np.concatenate([t for t, _, _, _ in self._steps])
-        states = [s for _, st, _, _ in self._steps for s in st]
-        joint = np.concatenate([a for _, _, a, _ in self._steps])
-        weights = np.array([w for _, _, _, w in self._steps])[:, None]
+        times = np.concatenate([t for t, _, _, _, _ in self._steps])
+        states = [s for _, st, _, _, _ in self._steps for s in st]
+        joint = np.concatenate([a for _, _, a, _, _ in self._steps])
+        weights = np.array([w for _, _, _, w, _ in self._steps])[:, None]
+        on = np.repeat(np.array([o for _, _, _, _, o in self._steps], dtype=bool), n)
         self._steps = []
-        return steps, n, times, states, joint, weights
+        return steps, n, times, states, joint, weights, on
+
+    def _draw(self, on: np.ndarray) -> np.ndarray:
+        """Indices of the steps to value: each step with the penalty on, with probability ``fraction``."""
+        active = np.flatnonzero(on)
+        if self.fraction >= 1:
+            return active
+        return active[self.rng.random(len(active)) < self.fraction]
 
     def power(self, times: np.ndarray, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
         """``power_t`` of each step ``(t, s_t, a_t)`` (one engine run for all of them)."""
@@ -241,9 +268,9 @@ class ExactPowerReward:
         """
         if not self._steps:
             return np.zeros((0, 0)), np.zeros((0, 0))
-        steps, n, times, states, joint, weights = self._take_steps()
+        steps, n, times, states, joint, weights, on = self._take_steps()
         flat = np.zeros(len(states))
-        chosen = np.arange(len(states)) if self.fraction >= 1 else np.flatnonzero(self.rng.random(len(states)) < self.fraction)
+        chosen = self._draw(on)
         if len(chosen):
             flat[chosen] = self.power(times[chosen], [states[k] for k in chosen], joint[chosen]) / self.fraction
         power = flat.reshape(steps, n)
@@ -278,13 +305,15 @@ class DistilledPowerReward(ExactPowerReward):
     def settle(self) -> tuple[np.ndarray, np.ndarray]:
         if not self._steps:
             return np.zeros((0, 0)), np.zeros((0, 0))
-        steps, n, times, states, joint, weights = self._take_steps()
-        labelled = self.rng.random(len(states)) < self.fraction
-        chosen = np.flatnonzero(labelled)
+        steps, n, times, states, joint, weights, on = self._take_steps()
+        if not on.any():  # before ramp_start: no labels, no fit, no predictions
+            return np.zeros((steps, n)), np.zeros((steps, n))
+        chosen = np.flatnonzero(self.rng.random(len(states)) < self.fraction) if on.all() else self._draw(on)
         labels = self.power(times[chosen], [states[k] for k in chosen], joint[chosen])
         self.net.add_and_fit([states[k] for k in chosen], joint[chosen], labels)
         power = self.net.predict(states, joint)
         power[chosen] = labels
+        power[~on] = 0.0
         power = power.reshape(steps, n)
         return -weights * power, power
 
@@ -333,15 +362,15 @@ class PRIM(Method):
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
         cfg = ctx.cfg
         if cfg.power_estimator != "counterfactual":
-            frac, ramp = cfg.exact_power_fraction, cfg.lambda_ramp_steps
+            kw: dict[str, Any] = {
+                "fraction": cfg.exact_power_fraction,
+                "ramp_steps": cfg.lambda_ramp_steps,
+                "ramp_start": cfg.lambda_ramp_start,
+            }
             if cfg.power_estimator == "exact":
-                return None, ExactPowerReward(
-                    cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, fraction=frac, ramp_steps=ramp
-                )
+                return None, ExactPowerReward(cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, **kw)
             net = PowerNet(ctx.game, ctx.ego, cfg.network.hidden, seed=cfg.seed + 7 * ctx.ego)
-            return None, DistilledPowerReward(
-                cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, net=net, fraction=frac, ramp_steps=ramp
-            )
+            return None, DistilledPowerReward(cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, net=net, **kw)
         adversaries = None if cfg.ablation.no_adversary else ctx.adversaries
         greedy = cfg.adversary_sampling == "greedy"
         return None, PrimPowerReward(
@@ -354,4 +383,5 @@ class PRIM(Method):
             cfg.aggregate,
             greedy=greedy,
             ramp_steps=cfg.lambda_ramp_steps,
+            ramp_start=cfg.lambda_ramp_start,
         )

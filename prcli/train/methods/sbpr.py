@@ -78,8 +78,9 @@ class SBPR(Method):
             problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
         if cfg.power_estimator != "counterfactual":
             problems.append("power_estimator: applies to PRIM only (SBPR estimates no power)")
-        if cfg.lambda_ramp_steps:
-            problems.append("lambda_ramp_steps: applies to PRIM only (SBPR's λ is an injection probability)")
+        for key in ("lambda_ramp_steps", "lambda_ramp_start"):
+            if getattr(cfg, key):
+                problems.append(f"{key}: applies to PRIM only (SBPR's λ is an injection probability)")
         return problems
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
