@@ -1,7 +1,7 @@
 """The ``prcli`` command line: a thin shell over the library, every command registered here.
 
 Each command group lives in one module of this package (``games``, ``training``, ``evaluation``,
-``stress``, ``sweep``, ``diagnose``, ``demo``) and raises :class:`~prcli.errors.PrcliError` on bad input; the
+``stress``, ``sweep``, ``atlas``, ``diagnose``, ``demo``) and raises :class:`~prcli.errors.PrcliError` on bad input; the
 shared :func:`~prcli.cli.common.boundary` turns that into one line on stderr and exit code 2.
 """
 
@@ -12,6 +12,7 @@ from typing import Any
 
 import typer
 
+from prcli.cli.atlas import atlas_cmd
 from prcli.cli.common import boundary, help_text
 from prcli.cli.demo import demo_cmd
 from prcli.cli.diagnose import diagnose_cmd, diagnose_table_cmd
@@ -52,6 +53,7 @@ _register(app, "diagnose", diagnose_cmd)
 _register(app, "diagnose-table", diagnose_table_cmd)
 _register(app, "sweep", boundary(sweep_cmd))
 _register(app, "table", boundary(table_cmd))
+_register(app, "atlas", atlas_cmd)
 _register(app, "export", boundary(export_cmd))
 _register(plot_app, "payoffs", plot_payoffs_cmd)
 _register(plot_app, "stress", plot_stress_cmd)

@@ -39,6 +39,7 @@ class RunRecord:
     budget: dict[str, Any] | None = None
     stochastic: dict[str, Any] | None = None  # eval_stochastic.json's bracketing estimate (prcli eval --stochastic --samples M)
     provenance: dict[str, Any] | None = None  # provenance.json: commit, host and times (a sweep's exported run)
+    method: str | None = None  # sweep_row.json's method, else config.yaml's (None: neither says)
 
 
 @dataclass(frozen=True)
@@ -97,7 +98,11 @@ def _record(run_dir: Path) -> RunRecord:
     budget = {k: config.get(k) for k in BUDGET_KEYS} if config is not None else None
     stochastic = (_read_json(RunDir(run_dir).eval_variant(None, True)) or {}).get("stochastic")
     provenance = _read_json(RunDir(run_dir).provenance)
-    return RunRecord(run_dir, game, row, str(meta.get("display") or row), lam, seed, final, budget, stochastic, provenance)
+    method = meta.get("method") or (config or {}).get("method")
+    display = str(meta.get("display") or row)
+    return RunRecord(
+        run_dir, game, row, display, lam, seed, final, budget, stochastic, provenance, str(method) if method else None
+    )
 
 
 def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecord]:
@@ -110,7 +115,8 @@ def find_runs(results_dir: Path, *, finished_only: bool = True) -> list[RunRecor
     return [_record(d) for d in dirs]
 
 
-def _row_order(records: list[RunRecord]) -> dict[str, int]:
+def row_order(records: list[RunRecord]) -> dict[str, int]:
+    """Each row's position in its sweep's ``sweep.json`` (the sweeps beside the records' run directories)."""
     order: dict[str, int] = {}
     for sweep_file in sorted({r.run_dir.parent / "sweep.json" for r in records}):
         for row in (_read_json(sweep_file) or {}).get("rows", []):
@@ -141,7 +147,7 @@ def group_rows(records: list[RunRecord], *, one_budget: bool = False) -> dict[st
     Mixed λ or a repeated seed within a row is a ``PrcliError``; so are mixed training budgets
     (:data:`BUDGET_KEYS` of the saved configs) with ``one_budget`` (tables: a row's mean over seeds).
     """
-    order = _row_order(records)
+    order = row_order(records)
     by_key: dict[tuple[str, str], list[RunRecord]] = {}
     for r in records:
         by_key.setdefault((r.game, r.row), []).append(r)

@@ -1,0 +1,332 @@
+"""``prcli atlas``: the power atlas of the benchmark kitchens, one row per layout × method (issue 21, point 3).
+
+Each row is a sweep row of one game (``sweep_row.json``'s game and method); its cells are means ± std over
+seeds (``numpy.std``, ddof = 0) of
+
+- the **stochastic** policies' ground truth (``eval_stochastic.json``, ``prcli eval RUN --stochastic``): the
+  task reward (the mean over the agents of their task means), the team power (summed over the agents, per
+  agent the mid-point of the cross-fitted and plug-in means, which bracket Definition 1's expectation; the
+  bracket ``[Σ cross-fitted, Σ plug-in]``, means over seeds, beside it) and the team PR objective;
+- the **determinised** policies' (``eval.json``, as the paper evaluates): task reward, team power and team
+  PR objective (each agent's task − λ·power, summed over the agents);
+- each method's team power over its layout's baseline row's (ratio of the means), both ways;
+- with ``prcli stress --out`` results, the mean loss under faults: the mean over fault models and egos of
+  the ``drop`` (fault-free − faulted return) mean.
+
+The stochastic columns come first: in the shared-room layouts greedy chefs often deadlock and score 0, so
+the determinised numbers alone would say little. Rows are grouped, ordered and checked (one λ, one
+training budget and no repeated seed per row) as ``prcli table`` does them (:mod:`prcli.report.tables`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from prcli.errors import PrcliError, plural
+from prcli.io import atomic_write_text
+from prcli.report.run_index import RowRuns, find_runs, group_rows, row_order
+from prcli.report.stress_tables import load_results
+from prcli.report.tables import MISSING, Stat, TableRow, _pm, build_table, measured_text
+
+BASELINE = "baseline"
+#: the prefix of the game name ``overcooked:NAME`` loads as; the layout column leaves it out
+OVERCOOKED = "overcooked-"
+
+
+@dataclass(frozen=True)
+class StressCell:
+    """One row's ``prcli stress --out`` result, pooled over the runs it stressed."""
+
+    path: Path
+    drop: float  # mean over fault models and egos of the drop's mean (fault-free − faulted return)
+    fault_free: float  # mean over egos of the fault-free return's mean
+    faults: tuple[str, ...]
+    runs: int  # how many of the row's runs (seeds) it stressed
+    deterministic: bool  # stressed the determinised policies (`prcli stress` without --stochastic)
+    episodes: int
+
+
+@dataclass(frozen=True)
+class AtlasRow:
+    """One layout × method: ``prcli table``'s row of it and the team-level cells the atlas adds."""
+
+    game: str
+    method: str
+    name: str  # the row's display name without its layout
+    table: TableRow
+    stochastic_power: Stat | None  # per seed, Σ over agents of (cross-fitted + plug-in) / 2
+    stochastic_points: tuple[tuple[float, float], ...]  # per seed with one: (that team power, the stochastic task)
+    stochastic_pr: Stat | None  # per seed, Σ over agents of stochastic task − λ · that mid-point
+    team_pr: Stat  # per seed, Σ over agents of eval.json's PR objective
+    power_ratio: float | None  # determinised team power mean over the layout's baseline's
+    stochastic_power_ratio: float | None
+    stress: StressCell | None
+
+    @property
+    def layout(self) -> str:
+        return self.game.removeprefix(OVERCOOKED)
+
+
+@dataclass(frozen=True)
+class Atlas:
+    """The atlas over every game under a results directory."""
+
+    rows: tuple[AtlasRow, ...]
+    runs: int
+    lacking_stochastic: tuple[Path, ...]  # finished runs without eval_stochastic.json
+    unmatched_stress: tuple[Path, ...]  # stress results that name none of the rows' runs
+    command: str
+    measured: str | None
+    stress_dir: Path | None
+
+
+def _method(group: RowRuns) -> str:
+    methods = sorted({r.method for r in group.runs if r.method})
+    if len(methods) > 1:
+        raise PrcliError(f"row {group.row!r} of {group.game} mixes methods {methods}: give each method its own row")
+    return methods[0] if methods else "unknown"
+
+
+def _stochastic_seeds(
+    group: RowRuns, agents: tuple[str, ...], lam: float
+) -> tuple[Stat | None, Stat | None, tuple[tuple[float, float], ...]]:
+    """Per seed with ``eval_stochastic.json``: the team's mid-point power, PR objective and (power, task) point.
+
+    The files' keys were checked by ``build_table``.
+    """
+    found = [r.stochastic for r in group.runs if r.final is not None and r.stochastic]
+    if not found:
+        return None, None, ()
+    mids = [sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents) for st in found]
+    tasks = [[float(st["task_reward"][a]["mean"]) for a in agents] for st in found]
+    pr = Stat.of([sum(t) - lam * m for t, m in zip(tasks, mids, strict=True)])
+    points = tuple((float(m), float(np.mean(t))) for m, t in zip(mids, tasks, strict=True))
+    return Stat.of(mids), pr, points
+
+
+def _ratio(x: Stat | None, ref: Stat | None) -> float | None:
+    return None if x is None or ref is None or ref.mean == 0 else x.mean / ref.mean
+
+
+def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[str, str], StressCell], tuple[Path, ...]]:
+    """Each ``prcli stress --out`` file under ``stress_dir`` matched to the row whose run directories it names."""
+    if not stress_dir.is_dir():
+        raise PrcliError(f"stress directory {str(stress_dir)!r} does not exist")
+    paths = sorted(stress_dir.glob("*.json"))
+    if not paths:
+        raise PrcliError(f"no `prcli stress --out` results (*.json) in {stress_dir}")
+    row_of = {r.run_dir.name: (g.game, g.row) for g in groups for r in g.runs}
+    cells: dict[tuple[str, str], StressCell] = {}
+    unmatched = []
+    for path in paths:
+        ((_, res),) = load_results([path])  # the schema check of `prcli stress-table`
+        names = [Path(str(run)).name for run in res.get("runs", [])]
+        keys = sorted({row_of[n] for n in names if n in row_of})
+        if not keys:
+            unmatched.append(path)
+            continue
+        if len(keys) > 1:
+            rows = ", ".join(f"{row!r}" for _, row in keys)
+            raise PrcliError(f"{path}: stresses runs of several rows ({rows}); give `prcli stress` one row's seeds per file")
+        key = keys[0]
+        if key in cells:
+            raise PrcliError(f"{cells[key].path} and {path} both stress row {key[1]!r}: keep one of them in {stress_dir}")
+        if res["game"] != key[0]:
+            raise PrcliError(f"{path}: a stress result on {res['game']!r} for row {key[1]!r} of {key[0]!r}")
+        try:
+            drops = [e["drop"]["mean"] for f in res["faults"] for e in f["egos"].values()]
+            free = [e["fault_free"]["mean"] for e in res["faults"][0]["egos"].values()]
+            faults = tuple(str(f["name"]) for f in res["faults"])
+            how = bool(res["deterministic"]), int(res["episodes"])
+        except (KeyError, TypeError, IndexError, ValueError) as e:
+            raise PrcliError(f"{path}: not a `prcli stress --out` result (lacks {e})") from None
+        matched = sum(1 for n in names if row_of.get(n) == key)
+        cells[key] = StressCell(path, float(np.mean(drops)), float(np.mean(free)), faults, matched, *how)
+    return cells, tuple(unmatched)
+
+
+def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell]) -> list[AtlasRow]:
+    game = groups[0].game
+    table = build_table(game, groups)  # prcli table's cells; it checks each eval.json and eval_stochastic.json
+    finished = [g for g in groups if any(r.final is not None for r in g.runs)]
+    rows = []
+    for group, trow in zip(finished, table.rows, strict=True):
+        finals = [r.final for r in group.runs if r.final is not None]
+        power, pr, points = _stochastic_seeds(group, table.agents, trow.lam)
+        team_pr = Stat.of([sum(float(f["pr_objective"][a]) for a in table.agents) for f in finals])
+        name = trow.display.removeprefix(f"{game.removeprefix(OVERCOOKED)}: ")
+        cell = stress.get((game, group.row))
+        rows.append(AtlasRow(game, _method(group), name, trow, power, points, pr, team_pr, None, None, cell))
+    base = [r for r in rows if r.method == BASELINE]
+    if len(base) != 1:  # no baseline, or several (then which one is the reference is not ours to guess)
+        return rows
+    ref = base[0].table.team_power, base[0].stochastic_power
+    return [
+        replace(r, power_ratio=_ratio(r.table.team_power, ref[0]), stochastic_power_ratio=_ratio(r.stochastic_power, ref[1]))
+        for r in rows
+    ]
+
+
+def build_atlas(results_dir: Path, *, stress_dir: Path | None = None, command: str = "prcli atlas") -> Atlas:
+    """The atlas of every finished run under ``results_dir`` (``PrcliError`` when there is none)."""
+    records = find_runs(results_dir)
+    if not records:
+        raise PrcliError(f"no finished runs (eval.json) under {results_dir}")
+    by_game = group_rows(records, one_budget=True)  # a row's mean over seeds at one training budget
+    order = row_order(records)  # games in the order of their first row in the sweep
+    games = sorted(by_game, key=lambda g: (min(order.get(x.row, len(order)) for x in by_game[g]), g))
+    groups = [g for game in games for g in by_game[game]]
+    stress, unmatched = _stress_cells(stress_dir, groups) if stress_dir is not None else ({}, ())
+    rows = [r for game in games for r in _game_rows(by_game[game], stress)]
+    lacking = tuple(r.run_dir for r in records if not r.stochastic)
+    return Atlas(tuple(rows), len(records), lacking, unmatched, command, measured_text(groups), stress_dir)
+
+
+# ---- formatting -------------------------------------------------------------------------------
+HEADERS = (
+    "Layout",
+    "Method",
+    "Seeds",
+    "Task (stoch.)",
+    "Team power (stoch.)",
+    "[cross-fit, plug-in]",
+    "Team PR obj. (stoch.)",
+    "Power / baseline (stoch.)",
+    "Loss under faults",
+    "Task (det.)",
+    "Team power (det.)",
+    "Team PR obj. (det.)",
+    "Power / baseline (det.)",
+)
+
+
+def _bracket(r: AtlasRow) -> str:
+    st = r.table.stochastic
+    return MISSING if st is None else f"[{sum(st.power_low):.1f}, {sum(st.power_high):.1f}]"
+
+
+def _ratio_text(x: float | None, r: AtlasRow) -> str:
+    return MISSING if x is None else ("1 (ref.)" if r.method == BASELINE else f"{x:.2f}")
+
+
+def _seeds_text(r: AtlasRow) -> str:
+    st = r.table.stochastic
+    n = 0 if st is None else st.seeds
+    return str(r.table.seeds) if n == r.table.seeds else f"{r.table.seeds} ({n} stoch.)"
+
+
+def _stress_text(r: AtlasRow) -> str:
+    if r.stress is None:
+        return MISSING
+    some = "" if r.stress.runs == r.table.seeds else f" ({r.stress.runs} of {r.table.seeds} seeds)"
+    return f"{r.stress.drop:.1f}{some}"
+
+
+def _cells(r: AtlasRow) -> list[str]:
+    t = r.table
+    return [
+        r.layout,
+        r.name,
+        _seeds_text(r),
+        _pm(t.stochastic.task if t.stochastic else None, 1),
+        _pm(r.stochastic_power, 1),
+        _bracket(r),
+        _pm(r.stochastic_pr, 1),
+        _ratio_text(r.stochastic_power_ratio, r),
+        _stress_text(r),
+        _pm(t.task, 1),
+        _pm(t.team_power, 1),
+        _pm(r.team_pr, 1),
+        _ratio_text(r.power_ratio, r),
+    ]
+
+
+def _caption(a: Atlas) -> list[str]:
+    lams = sorted({r.table.lam for r in a.rows})
+    lacking = len(a.lacking_stochastic)
+    stoch = (
+        f"All {plural(a.runs, 'run')} have `eval_stochastic.json`."
+        if not lacking
+        else f"{lacking} of {plural(a.runs, 'run')} lack `eval_stochastic.json` (`prcli eval RUN --stochastic --samples 16 "
+        "--episodes 5`): a row's stochastic cells are over the seeds that have one (Seeds says how many), — where none has."
+    )
+    if a.stress_dir is None:
+        stress = "Loss under faults: not given (`--stress DIR`)."
+    else:
+        cells = [r.stress for r in a.rows if r.stress]
+        faults = ", ".join(sorted({f for c in cells for f in c.faults})) or "none matched"
+        how = {"determinised" if c.deterministic else "stochastic" for c in cells}
+        episodes = "/".join(str(n) for n in sorted({c.episodes for c in cells}))
+        stress = (
+            f"Loss under faults: from the `prcli stress --out` results in `{a.stress_dir}` that name the row's runs "
+            f"({' and '.join(sorted(how)) or 'no'} policies, {episodes or '—'} episodes per run), the mean over the fault "
+            f"models ({faults}) and egos of the mean drop in the ego's return (fault-free − faulted), pooled over the runs "
+            "stressed; — where no result names the row's runs."
+        )
+        if a.unmatched_stress:
+            stress += f" Not matched to any row: {', '.join(f'`{p.name}`' for p in a.unmatched_stress)}."
+    return [
+        "# Power atlas: task reward and team power per layout and method (" + ", ".join(f"λ = {x:g}" for x in lams) + ")",
+        "",
+        f"Regenerate with `{a.command}`. Mean ± std (numpy.std, ddof = 0) over seeds. Stochastic columns: the trained",
+        "(sampling) policies, `eval_stochastic.json`; team power is Σ over the agents of the mid-point of the cross-fitted",
+        "(biased low) and plug-in (biased high) estimates, which bracket Definition 1's expectation; the bracket",
+        "[Σ cross-fitted, Σ plug-in] is a mean over seeds. Determinised columns: greedy policies, `eval.json` (the paper's",
+        "evaluation; in shared rooms greedy chefs often deadlock and score 0). Task: the mean over the agents; team PR",
+        "objective: Σ over the agents of task − λ·power. Power / baseline: the row's mean team power over its layout's",
+        "baseline's (— where there is no baseline or its power is 0).",
+        stoch,
+        stress,
+        *([a.measured] if a.measured else []),
+        "",
+    ]
+
+
+def to_markdown(a: Atlas) -> str:
+    """The atlas as a Markdown table with its caption."""
+    lines = [*_caption(a), "| " + " | ".join(HEADERS) + " |", "|" + "---|" * len(HEADERS)]
+    lines += ["| " + " | ".join(_cells(r)) + " |" for r in a.rows]
+    return "\n".join(lines) + "\n"
+
+
+def _nums(s: Stat | None) -> list[float | str]:
+    return ["", ""] if s is None else [s.mean, s.std]
+
+
+def to_csv(a: Atlas) -> str:
+    """Full-precision numbers, one line per row; empty where the markdown has —."""
+    header = ["game", "layout", "row", "method", "name", "lambda", "seeds", "stochastic_seeds"]
+    header += [f"{c}_{s}" for c in ("task_stochastic", "team_power_stochastic") for s in ("mean", "std")]
+    header += ["team_power_crossfit_mean", "team_power_plugin_mean", "team_pr_objective_stochastic_mean"]
+    header += ["team_pr_objective_stochastic_std", "power_ratio_stochastic", "stress_drop_mean", "stress_fault_free_mean"]
+    header += ["stress_runs", "stress_faults"]
+    header += [f"{c}_{s}" for c in ("task", "team_power", "team_pr_objective") for s in ("mean", "std")] + ["power_ratio"]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in a.rows:
+        t, st, sc = r.table, r.table.stochastic, r.stress
+        w.writerow(
+            [r.game, r.layout, t.row, r.method, r.name, t.lam, t.seeds, st.seeds if st else 0]
+            + _nums(st.task if st else None)
+            + _nums(r.stochastic_power)
+            + ([sum(st.power_low), sum(st.power_high)] if st else ["", ""])
+            + _nums(r.stochastic_pr)
+            + ["" if r.stochastic_power_ratio is None else r.stochastic_power_ratio]
+            + ([sc.drop, sc.fault_free, sc.runs, "+".join(sc.faults)] if sc else ["", "", "", ""])
+            + _nums(t.task)
+            + _nums(t.team_power)
+            + _nums(r.team_pr)
+            + ["" if r.power_ratio is None else r.power_ratio]
+        )
+    return buf.getvalue()
+
+
+def write_atlas(a: Atlas, out_dir: Path) -> list[Path]:
+    """``out_dir/atlas.md`` and ``out_dir/atlas.csv``, atomically (a ``no_clobber`` block around it refuses changes)."""
+    return [atomic_write_text(out_dir / "atlas.md", to_markdown(a)), atomic_write_text(out_dir / "atlas.csv", to_csv(a))]

@@ -1,0 +1,101 @@
+"""The power atlas at a glance (``prcli atlas --figure``): per layout, each method's team power against its task.
+
+One panel per layout: x is the stochastic team power (the mid-point of the cross-fitted and plug-in
+estimates, summed over the agents), y the stochastic task reward. Small dots are seeds; the large marker is
+the row's mean, its horizontal whisker the bracket [Σ cross-fitted, Σ plug-in] and its vertical one the
+task's std over seeds; an arrow runs from the baseline's mean to each other method's. A hollow marker is the
+same row determinised (greedy chefs, ``eval.json``), which in shared rooms often sits at (0, 0): deadlock.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+from prcli.io import atomic_write  # noqa: E402
+from prcli.report.atlas import BASELINE, Atlas, AtlasRow  # noqa: E402
+
+#: a method's colour: the same in every panel (others take the next of the cycle, in table order)
+COLOURS = {"baseline": "tab:blue", "sbpr": "tab:orange", "prim": "tab:green"}
+SPARE = ("tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
+
+
+def _colours(a: Atlas) -> dict[str, str]:
+    out = dict(COLOURS)
+    spare = iter(SPARE)
+    for r in a.rows:
+        if r.method not in out:
+            out[r.method] = next(spare, "black")
+    return out
+
+
+def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
+    base = next((r for r in rows if r.method == BASELINE and r.stochastic_power is not None), None)
+    notes = []
+    for r in rows:
+        c = colour[r.method]
+        t = r.table
+        if t.team_power is not None:
+            ax.scatter([t.team_power.mean], [t.task.mean], s=70, facecolors="none", edgecolors=c, linewidths=1.5, zorder=3)
+        st = t.stochastic
+        if r.stochastic_power is None or st is None:
+            continue
+        xs, ys = zip(*r.stochastic_points, strict=True)
+        ax.scatter(xs, ys, s=14, color=c, alpha=0.45, zorder=2)
+        x, y = r.stochastic_power.mean, st.task.mean
+        lo, hi = sum(st.power_low), sum(st.power_high)
+        xerr = [[max(0.0, x - lo)], [max(0.0, hi - x)]]
+        ax.errorbar([x], [y], xerr=xerr, yerr=[[st.task.std], [st.task.std]], fmt="o", ms=9, color=c, capsize=3, zorder=4)
+        if base is not None and r is not base and base.stochastic_power is not None and base.table.stochastic is not None:
+            start = (base.stochastic_power.mean, base.table.stochastic.task.mean)
+            ax.annotate("", (x, y), start, arrowprops={"arrowstyle": "->", "color": c, "lw": 1.5, "shrinkA": 6, "shrinkB": 6})
+        if r.stochastic_power_ratio is not None and r.method != BASELINE:
+            notes.append(f"{r.name}: power ×{r.stochastic_power_ratio:.2f}")
+    if not any(r.stochastic_power is not None for r in rows):
+        ax.text(0.5, 0.5, "no eval_stochastic.json yet", transform=ax.transAxes, ha="center", va="center", color="0.4")
+    title = rows[0].layout + ("\n" + "; ".join(notes) if notes else "")
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("team power (Σ over the agents)", fontsize=8)
+    ax.set_ylabel("task reward", fontsize=8)
+    for get, put in ((ax.get_xlim, ax.set_xlim), (ax.get_ylim, ax.set_ylim)):
+        top = max(get()[1], 1.0)
+        put(-0.04 * top, top)  # from just below 0: a deadlocked team's (0, 0) stays in sight
+    ax.grid(alpha=0.3)
+    ax.tick_params(labelsize=7)
+
+
+def plot_atlas(a: Atlas, path: Path) -> Path:
+    """Write the atlas figure to ``path`` (PNG), atomically."""
+    games = list(dict.fromkeys(r.game for r in a.rows))
+    cols = min(3, len(games))
+    nrows = -(-len(games) // cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.9 * nrows), squeeze=False)
+    colour = _colours(a)
+    for i, game in enumerate(games):
+        _panel(axes[i // cols][i % cols], [r for r in a.rows if r.game == game], colour)
+    for j in range(len(games), nrows * cols):
+        axes[j // cols][j % cols].axis("off")
+    names = {r.method: r.name for r in a.rows}
+    handles = [Line2D([], [], marker="o", ls="", color=c, ms=8, label=names[m]) for m, c in colour.items() if m in names]
+    handles += [
+        Line2D([], [], marker="o", ls="", color="0.3", ms=4, alpha=0.5, label="one seed (stochastic)"),
+        Line2D([], [], marker="o", ls="", color="0.3", ms=8, label="mean; whisker: [cross-fit, plug-in]"),
+        Line2D([], [], marker="o", ls="", mfc="none", mec="0.3", ms=8, label="mean, determinised (greedy)"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), fontsize=8, frameon=False)
+    lams = ", ".join(f"{x:g}" for x in sorted({r.table.lam for r in a.rows}))
+    fig.suptitle(f"Power atlas (λ = {lams}): task reward against team power, baseline → power-regularised", fontsize=11)
+    fig.tight_layout(rect=(0, 0.07 if nrows == 1 else 0.05, 1, 1))
+
+    def save(tmp: Path) -> None:
+        fig.savefig(tmp, dpi=120, format="png")
+
+    atomic_write(path, save)
+    plt.close(fig)
+    return path

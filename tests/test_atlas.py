@@ -1,0 +1,302 @@
+"""``prcli atlas`` (issue 21, point 3): the numbers, the missing files, the writing rules and the command."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from prcli.cli import app
+from prcli.errors import PrcliError
+from prcli.report.atlas import build_atlas, to_csv, to_markdown
+
+runner = CliRunner()
+ROOT = Path(__file__).resolve().parents[1]
+AGENTS = ("player_0", "player_1")
+LAM = 0.25
+DISPLAY = {"baseline": "Task-only baseline", "sbpr": "SBPR", "prim": "PRIM"}
+
+
+def make_run(
+    root: Path,
+    layout: str,
+    method: str,
+    seed: int,
+    *,
+    task: float,
+    power: tuple[float, float],
+    stochastic: tuple[float, tuple[float, float], tuple[float, float]] | None = None,
+) -> Path:
+    """A finished atlas run as the sweep exports it; ``stochastic`` = (task, plug-in powers, cross-fitted powers)."""
+    d = root / f"{layout}.{method}__lam{LAM:g}__seed{seed}"
+    d.mkdir(parents=True)
+    game = f"overcooked-{layout}"
+    info = {"sweep": "atlas", "row": f"{layout}.{method}", "display": f"{layout}: {DISPLAY[method]}", "method": method}
+    (d / "sweep_row.json").write_text(json.dumps(info | {"lambda": LAM, "seed": seed, "game": game}))
+    final = {
+        "task_reward": task,
+        "task_reward_per_agent": dict.fromkeys(AGENTS, task),
+        "power": dict(zip(AGENTS, power, strict=True)),
+        "pr_objective": {a: task - LAM * p for a, p in zip(AGENTS, power, strict=True)},
+        "lambda": LAM,
+        "training": {"iterations": 3, "env_steps": dict.fromkeys(AGENTS, 1000), "elapsed_s": 5.0, "stopped": "completed"},
+    }
+    (d / "eval.json").write_text(json.dumps(final))
+    if stochastic is not None:
+        s_task, plugin, crossfit = stochastic
+        st = {
+            "episodes": 5,
+            "samples": 16,
+            "task_reward": {a: {"mean": s_task, "ci95": 0.0} for a in AGENTS},
+            "power_plugin": {a: {"mean": p, "ci95": 1.0} for a, p in zip(AGENTS, plugin, strict=True)},
+            "power_crossfit": {a: {"mean": p, "ci95": 2.0} for a, p in zip(AGENTS, crossfit, strict=True)},
+        }
+        (d / "eval_stochastic.json").write_text(json.dumps(final | {"deterministic": False, "stochastic": st}))
+    return d
+
+
+def _stats(mean: float, std: float) -> dict[str, float]:
+    return {"mean": mean, "std": std, "std_runs": std, "min": mean - std, "max": mean + std}
+
+
+def make_stress(path: Path, runs: list[Path], game: str, drops: dict[str, tuple[float, float]], free: float = 40.0) -> Path:
+    """A `prcli stress --out` result in its real schema; ``drops``: fault name -> (player_0's, player_1's) mean drop."""
+    faults = []
+    for name, per_ego in drops.items():
+        egos = {
+            a: {
+                "fault_free": _stats(free, 5.0),
+                "faulted": _stats(free - d, 6.0),
+                "drop": _stats(d, 3.0),
+                "worst_over_times": None,
+                "worst_drop": None,
+                "power": None,
+            }
+            for a, d in zip(AGENTS, per_ego, strict=True)
+        }
+        faults.append({"name": name, "params": {"coplayer": None, "type": name}, "egos": egos})
+    res = {
+        "game": game,
+        "runs": [str(r) for r in runs],
+        "episodes": 4,
+        "seed": 0,
+        "deterministic": False,
+        "engine": "shared",
+        "faults": faults,
+        "cost": {"nodes": 1, "forwards": 1, "transitions": 1},
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(res))
+    return path
+
+
+# per seed: task, det powers, stochastic (task, plug-in, cross-fitted)
+GRID: dict[tuple[str, str], list[tuple[float, tuple[float, float], Any]]] = {
+    ("cramped_room", "baseline"): [
+        (0.0, (0.0, 0.0), (20.0, (100.0, 60.0), (80.0, 40.0))),
+        (20.0, (30.0, 10.0), (40.0, (120.0, 80.0), (100.0, 60.0))),
+        (0.0, (0.0, 0.0), (30.0, (110.0, 70.0), (90.0, 50.0))),
+    ],
+    ("cramped_room", "sbpr"): [
+        (20.0, (10.0, 10.0), (30.0, (50.0, 30.0), (40.0, 20.0))),
+        (0.0, (0.0, 0.0), (20.0, (40.0, 20.0), (30.0, 10.0))),
+        (20.0, (20.0, 10.0), (25.0, (60.0, 40.0), (50.0, 30.0))),
+    ],
+}
+
+
+def grid(root: Path) -> dict[tuple[str, str], list[Path]]:
+    return {
+        key: [make_run(root, *key, s, task=t, power=p, stochastic=st) for s, (t, p, st) in enumerate(seeds)]
+        for key, seeds in GRID.items()
+    }
+
+
+def rows_of(csv_text: str) -> dict[str, dict[str, str]]:
+    return {r["row"]: r for r in csv.DictReader(io.StringIO(csv_text))}
+
+
+def expected(key: tuple[str, str]) -> dict[str, tuple[float, float]]:
+    seeds = GRID[key]
+    task = np.array([t for t, _, _ in seeds])
+    power = np.array([sum(p) for _, p, _ in seeds])
+    s_task = np.array([st[0] for _, _, st in seeds])
+    plugin = np.array([sum(st[1]) for _, _, st in seeds])
+    cross = np.array([sum(st[2]) for _, _, st in seeds])
+    mid = (plugin + cross) / 2
+    return {
+        "task": (task.mean(), task.std()),
+        "team_power": (power.mean(), power.std()),
+        "team_pr_objective": ((2 * task - LAM * power).mean(), (2 * task - LAM * power).std()),
+        "task_stochastic": (s_task.mean(), s_task.std()),
+        "team_power_stochastic": (mid.mean(), mid.std()),
+        "team_pr_objective_stochastic": ((2 * s_task - LAM * mid).mean(), (2 * s_task - LAM * mid).std()),
+        "bracket": (cross.mean(), plugin.mean()),
+    }
+
+
+def test_the_csv_holds_means_and_stds_over_seeds_ratios_and_the_loss_under_faults(tmp_path: Path) -> None:
+    runs = grid(tmp_path / "atlas")
+    drops = {"random": (10.0, 20.0), "frozen": (30.0, 40.0), "adversarial": (0.0, 20.0)}  # mean 20
+    make_stress(tmp_path / "stress" / "cramped_room__sbpr.json", runs["cramped_room", "sbpr"], "overcooked-cramped_room", drops)
+    rows = rows_of(to_csv(build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")))
+    assert list(rows) == ["cramped_room.baseline", "cramped_room.sbpr"]
+    for key in GRID:
+        row, want = rows[f"{key[0]}.{key[1]}"], expected(key)
+        assert (row["layout"], row["method"], row["seeds"], row["stochastic_seeds"]) == (key[0], key[1], "3", "3")
+        for col in ("task", "team_power", "team_pr_objective", "task_stochastic", "team_power_stochastic"):
+            assert (float(row[f"{col}_mean"]), float(row[f"{col}_std"])) == pytest.approx(want[col]), col
+        col = "team_pr_objective_stochastic"
+        assert (float(row[f"{col}_mean"]), float(row[f"{col}_std"])) == pytest.approx(want[col])
+        assert (float(row["team_power_crossfit_mean"]), float(row["team_power_plugin_mean"])) == pytest.approx(want["bracket"])
+    base, sbpr = expected(("cramped_room", "baseline")), expected(("cramped_room", "sbpr"))
+    ratio = sbpr["team_power_stochastic"][0] / base["team_power_stochastic"][0]
+    assert float(rows["cramped_room.sbpr"]["power_ratio_stochastic"]) == pytest.approx(ratio)
+    assert float(rows["cramped_room.sbpr"]["power_ratio"]) == pytest.approx(sbpr["team_power"][0] / base["team_power"][0])
+    assert float(rows["cramped_room.baseline"]["power_ratio_stochastic"]) == 1.0
+    assert float(rows["cramped_room.sbpr"]["stress_drop_mean"]) == pytest.approx(20.0)
+    assert float(rows["cramped_room.sbpr"]["stress_fault_free_mean"]) == pytest.approx(40.0)
+    assert (rows["cramped_room.sbpr"]["stress_runs"], rows["cramped_room.sbpr"]["stress_faults"]) == (
+        "3",
+        "random+frozen+adversarial",
+    )
+    assert rows["cramped_room.baseline"]["stress_drop_mean"] == ""
+
+
+def test_the_markdown_puts_the_stochastic_columns_first_and_rounds_as_prcli_table(tmp_path: Path) -> None:
+    grid(tmp_path)
+    md = to_markdown(build_atlas(tmp_path))
+    head = next(line for line in md.splitlines() if line.startswith("| Layout"))
+    assert head.index("Task (stoch.)") < head.index("Task (det.)")
+    m = expected(("cramped_room", "sbpr"))["team_power_stochastic"]
+    lo, hi = expected(("cramped_room", "sbpr"))["bracket"]
+    assert f"| cramped_room | SBPR | 3 | 25.0 ± 4.1 | {m[0]:.1f} ± {m[1]:.1f} | [{lo:.1f}, {hi:.1f}] |" in md
+    assert "| cramped_room | Task-only baseline | 3 |" in md and "| 1 (ref.) |" in md
+    assert "All 6 runs have `eval_stochastic.json`." in md and "not given (`--stress DIR`)" in md
+
+
+def test_missing_files_give_dashes_and_the_caption_counts_them(tmp_path: Path) -> None:
+    make_run(
+        tmp_path, "forced_coordination", "baseline", 0, task=0.0, power=(0.0, 0.0), stochastic=(10.0, (4.0, 2.0), (2.0, 0.0))
+    )
+    make_run(tmp_path, "forced_coordination", "baseline", 1, task=0.0, power=(0.0, 0.0))  # no eval_stochastic.json
+    make_run(tmp_path, "forced_coordination", "sbpr", 0, task=0.0, power=(0.0, 0.0))
+    make_run(tmp_path, "coordination_ring", "sbpr", 0, task=20.0, power=(5.0, 5.0), stochastic=(20.0, (9.0, 9.0), (7.0, 7.0)))
+    atlas = build_atlas(tmp_path)
+    assert len(atlas.lacking_stochastic) == 2
+    md = to_markdown(atlas)
+    assert "2 of 4 runs lack `eval_stochastic.json`" in md
+    # the baseline row's stochastic cells are over its one seed that has one
+    assert "| forced_coordination | Task-only baseline | 2 (1 stoch.) | 10.0 ± 0.0 | 4.0 ± 0.0 | [2.0, 6.0] |" in md
+    # no stochastic file at all: dashes; the determinised baseline power is 0, so no determinised ratio
+    assert "| forced_coordination | SBPR | 1 (0 stoch.) | — | — | — | — | — | — | 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — |" in md
+    # a layout without a baseline: no ratios
+    rows = rows_of(to_csv(atlas))
+    assert rows["coordination_ring.sbpr"]["power_ratio"] == rows["coordination_ring.sbpr"]["power_ratio_stochastic"] == ""
+    assert (
+        rows["forced_coordination.sbpr"]["stochastic_seeds"] == "0"
+        and rows["forced_coordination.sbpr"]["task_stochastic_mean"] == ""
+    )
+
+
+def test_layouts_follow_the_sweeps_order(tmp_path: Path) -> None:
+    for layout in ("cramped_room", "asymmetric_advantages"):
+        make_run(tmp_path, layout, "baseline", 0, task=0.0, power=(0.0, 0.0))
+    rows = [{"name": f"{x}.baseline"} for x in ("cramped_room", "asymmetric_advantages")]
+    (tmp_path / "sweep.json").write_text(json.dumps({"rows": rows}))
+    assert [r.layout for r in build_atlas(tmp_path).rows] == ["cramped_room", "asymmetric_advantages"]
+
+
+def test_stress_results_are_matched_by_the_runs_they_name(tmp_path: Path) -> None:
+    runs = grid(tmp_path / "atlas")
+    base, sbpr = runs["cramped_room", "baseline"], runs["cramped_room", "sbpr"]
+    game = "overcooked-cramped_room"
+    # by the run directories' names, whatever path prcli stress was given; two of three seeds
+    make_stress(
+        tmp_path / "stress" / "anything.json", [Path("../elsewhere") / r.name for r in base[:2]], game, {"random": (1, 3)}
+    )
+    make_stress(tmp_path / "stress" / "other_sweep.json", [tmp_path / "nowhere__lam0.25__seed0"], game, {"random": (1, 3)})
+    atlas = build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    md = to_markdown(atlas)
+    assert "| 2.0 (2 of 3 seeds) |" in md and "Not matched to any row: `other_sweep.json`." in md
+    make_stress(tmp_path / "stress" / "mixed.json", [base[0], sbpr[0]], game, {"random": (1, 3)})
+    with pytest.raises(PrcliError, match="stresses runs of several rows"):
+        build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    make_stress(tmp_path / "stress" / "mixed.json", [base[2]], game, {"random": (1, 3)})
+    with pytest.raises(PrcliError, match="both stress row 'cramped_room.baseline'"):
+        build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    (tmp_path / "stress" / "mixed.json").write_text(json.dumps({"runs": []}))
+    with pytest.raises(PrcliError, match="not a `prcli stress --out` result"):
+        build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    with pytest.raises(PrcliError, match="no `prcli stress --out` results"):
+        build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "atlas")
+
+
+def test_the_command_writes_then_leaves_identical_files_and_refuses_different_ones(tmp_path: Path) -> None:
+    runs = grid(tmp_path / "atlas")
+    make_stress(
+        tmp_path / "stress" / "cramped_room__sbpr.json",
+        runs["cramped_room", "sbpr"],
+        "overcooked-cramped_room",
+        {"random": (1, 3)},
+    )
+    fig = tmp_path / "figures" / "atlas.png"
+    args = ["atlas", str(tmp_path / "atlas"), "--stress", str(tmp_path / "stress"), "--figure", str(fig)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    tables = tmp_path / "atlas" / "tables"
+    md, csv_path = tables / "atlas.md", tables / "atlas.csv"
+    assert f"wrote {md}" in result.output and f"wrote {fig}" in result.output
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert md.read_text().strip() in result.stdout
+    assert f"Regenerate with `prcli atlas {tmp_path / 'atlas'} --stress {tmp_path / 'stress'}`" in md.read_text()
+    again = runner.invoke(app, args)
+    assert again.exit_code == 0, again.output
+    assert f"unchanged {md}" in again.output and f"unchanged {csv_path}" in again.output and f"unchanged {fig}" in again.output
+    before = {p: p.read_bytes() for p in (md, csv_path, fig)}
+    make_run(tmp_path / "atlas", "cramped_room", "prim", 0, task=0.0, power=(1.0, 1.0))
+    refused = runner.invoke(app, args)
+    assert refused.exit_code == 2 and "exists with different content" in refused.output and "--force" in refused.output
+    assert {p: p.read_bytes() for p in before} == before  # nothing written
+    forced = runner.invoke(app, [*args, "--force"])
+    assert forced.exit_code == 0, forced.output
+    assert f"wrote {md}" in forced.output and "PRIM" in md.read_text()
+    out = tmp_path / "elsewhere"
+    elsewhere = runner.invoke(app, ["atlas", str(tmp_path / "atlas"), "--out", str(out)])
+    assert elsewhere.exit_code == 0 and sorted(p.name for p in out.iterdir()) == ["atlas.csv", "atlas.md"]
+
+
+def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path) -> None:
+    (tmp_path / "empty").mkdir()
+    for args, message in [
+        (["atlas", str(tmp_path / "empty")], "no finished runs (eval.json) under"),
+        (["atlas", str(tmp_path / "missing")], "does not exist"),
+    ]:
+        result = runner.invoke(app, args)
+        assert result.exit_code == 2 and message in result.output, result.output
+        assert len(result.output.strip().splitlines()) == 1
+    make_run(tmp_path / "atlas", "cramped_room", "baseline", 0, task=0.0, power=(0.0, 0.0))
+    result = runner.invoke(app, ["atlas", str(tmp_path / "atlas"), "--stress", str(tmp_path / "no_stress")])
+    assert result.exit_code == 2 and "stress directory" in result.output
+    assert not (tmp_path / "atlas" / "tables").exists() and sorted(p.name for p in (tmp_path / "empty").iterdir()) == []
+
+
+def test_the_committed_atlas_runs_tabulate() -> None:
+    """The sweep's runs committed so far (cheap: it reads their JSON files)."""
+    atlas_dir = ROOT / "results" / "sweeps" / "atlas"
+    if not (atlas_dir / "cramped_room.baseline__lam0.25__seed0" / "eval.json").is_file():
+        pytest.skip("the atlas sweep's first run is not in this checkout")
+    atlas = build_atlas(atlas_dir)
+    row = next(r for r in atlas.rows if r.game == "overcooked-cramped_room" and r.method == "baseline")
+    final = json.loads((atlas_dir / "cramped_room.baseline__lam0.25__seed0" / "eval.json").read_text())
+    assert row.table.seeds >= 1 and row.layout == "cramped_room" and row.name == "Task-only baseline"
+    if row.table.seeds == 1:
+        assert row.table.task.mean == final["task_reward"]
+        assert row.team_pr.mean == pytest.approx(sum(final["pr_objective"].values()))
+    assert "| cramped_room | Task-only baseline |" in to_markdown(atlas)
