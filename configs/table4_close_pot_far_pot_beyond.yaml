@@ -16,6 +16,7 @@ export_dir: results/sweeps/table4_close_pot_far_pot_1200k_beyond
 base: configs/close_pot_far_pot.yaml
 lambda: 0.25
 seeds: [0, 1, 2, 3, 4]
+evaluate_stochastic: {episodes: 5, samples: 16}   # each new run's eval_stochastic.json, in its worker
 overrides:
   threads: 1
   total_steps: 1_209_600
@@ -66,6 +67,25 @@ rows:
     display: PRIM, exact power, late λ ramp, λ = 0.1
     method: prim
     lambda: 0.1
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
+    # Measured (2 seeds, 2026-12-17, results/REPORT.md "PRIM that sees the power"): the task is learnt (det. 140, team
+    # power 5-10k at iteration 44); as λ rises past ~0.03 the power falls to 720-1,020 at task 60 (iterations 52-60),
+    # and at λ = 0.1 the task collapses to 0 on both seeds (final det. task 0, power 0). So the two smaller λ below.
+  prim_exact_late_lam0.05:
+    display: PRIM, exact power, late λ ramp, λ = 0.05
+    method: prim
+    lambda: 0.05
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
+  prim_exact_late_lam0.025:
+    display: PRIM, exact power, late λ ramp, λ = 0.025
+    method: prim
+    lambda: 0.025
     power_estimator: exact
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800

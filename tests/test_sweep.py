@@ -239,6 +239,8 @@ BAD_SPECS: list[tuple[dict[str, Any], list[str]]] = [
     ),
     ({"rows": {"b": {"method": "baseline", "ablation": {"no_adversary": True}}}}, ["rows.b: ablation: the task-only baseline"]),
     ({"base": "no_such_config"}, ["base: config 'no_such_config' not found"]),
+    ({"evaluate_stochastic": {"samples": 3}}, ["evaluate_stochastic.samples: must be even"]),
+    ({"evaluate_stochastic": {"episode": 2}}, ["evaluate_stochastic.episode: unknown key"]),
 ]
 
 

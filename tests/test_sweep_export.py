@@ -343,3 +343,39 @@ def test_provenance_names_the_code_the_worker_imported_even_if_the_checkout_move
     git(repo, "commit", "-q", "-am", "later")  # the snapshot checked out at a newer commit mid-sweep
     code = provenance.worker_info(1, 0.0)["code"]
     assert code["commit"] == first and code["head_at_finish"] == git(repo, "rev-parse", "HEAD").strip()
+
+
+def test_evaluate_stochastic_writes_what_prcli_eval_does_and_the_export_carries_it(clone: dict[str, Any]) -> None:
+    """A finished run without its stochastic evaluation gets one from its worker; a second sweep leaves it be."""
+    shutil.rmtree(clone["export"])  # finished runs, not exported
+    cfg = write_sweep(clone["root"], evaluate_stochastic={"episodes": 2, "samples": 4})
+    args = ["sweep", str(cfg), "--export-dir", str(clone["export"]), "--git-commit"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    for label in LABELS:
+        run, exported = clone["root"] / "runs" / label, clone["export"] / label / "eval_stochastic.json"
+        written = (run / "eval_stochastic.json").read_bytes()
+        assert exported.read_bytes() == written and json.loads(written)["deterministic"] is False
+        assert json.loads(written)["episodes"] == 2  # exact on this enumerable game: samples do not apply
+        again = runner.invoke(app, ["eval", str(run), "--stochastic", "--episodes", "2"])
+        assert again.exit_code == 0, again.output
+        assert (run / "eval_stochastic.json").read_bytes() == written  # what `prcli eval` writes, byte for byte
+        assert f"results/sweeps/tiny/{label}/eval_stochastic.json" in git(clone["repo"], "ls-files")
+    stamps = {p: p.stat().st_mtime_ns for p in (clone["root"] / "runs").rglob("eval_stochastic.json")}
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0 and "committed 2" in result.output, result.output
+    assert {p: p.stat().st_mtime_ns for p in (clone["root"] / "runs").rglob("eval_stochastic.json")} == stamps
+
+
+def test_stochastic_eval_matches_reads_episodes_and_samples(tmp_path: Path) -> None:
+    from prcli.train.rundir import stochastic_eval_matches
+
+    path = tmp_path / "eval_stochastic.json"
+    assert not stochastic_eval_matches(tmp_path, 5, 16)  # none yet
+    path.write_text(json.dumps({"episodes": 5, "evaluator": "rollout", "stochastic": {"samples": 16}}))
+    assert stochastic_eval_matches(tmp_path, 5, 16)
+    assert not stochastic_eval_matches(tmp_path, 5, 8) and not stochastic_eval_matches(tmp_path, 2, 16)
+    path.write_text(json.dumps({"episodes": 5, "evaluator": "exact"}))
+    assert stochastic_eval_matches(tmp_path, 5, 16)  # an enumerable game's exact truth: samples do not apply
+    path.write_text("{not json")
+    assert not stochastic_eval_matches(tmp_path, 5, 16)

@@ -53,7 +53,7 @@ def eval_cmd(
 ) -> None:
     """Ground-truth task reward, power on each agent and PR objective (Table 4's columns)."""
     from prcli.errors import check_lambda
-    from prcli.evaluate.evaluation import evaluate
+    from prcli.evaluate.stochastic import ground_truth
     from prcli.io import atomic_write_json
     from prcli.train.rundir import resolve_actors
 
@@ -66,16 +66,9 @@ def eval_cmd(
         _warn_unfinished(run_dir)
     lam_value = (cfg.lam if cfg is not None else 0.0) if lam is None else lam
     aggregate = cfg.aggregate if cfg is not None else "mean"
-    if samples != 1 and not (stochastic and not game.enumerable):
-        raise PrcliError("--samples applies to --stochastic evaluation by rollouts (games that are not enumerable)")
-    res = evaluate(
-        game, actors, check_lambda(lam_value), deterministic=not stochastic, aggregate=aggregate, episodes=episodes
-    ).to_json()
-    if samples != 1:
-        from prcli.evaluate.stochastic import stochastic_power
-
-        est = stochastic_power(game, actors, episodes=episodes, samples=samples, aggregate=aggregate).to_json()
-        res["stochastic"] = est  # the bracketing estimate beside the one-rollout-per-branch numbers above
+    res = ground_truth(
+        game, actors, check_lambda(lam_value), stochastic=stochastic, episodes=episodes, samples=samples, aggregate=aggregate
+    )
     if run_dir is not None and RunDir(run_dir).is_finished:
         other_game = None if cfg is None or game.name == cfg.env else game.name
         atomic_write_json(RunDir(run_dir).eval_variant(other_game, stochastic), res)

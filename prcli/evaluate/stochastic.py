@@ -118,3 +118,29 @@ def stochastic_power(
             per_step[e, : len(states), i] = step_plug
             plug[e, i], cross[e, i] = step_plug.sum(), step_cross.sum()
     return StochasticPower(game.agents, episodes, samples, task, plug, cross, per_step)
+
+
+def ground_truth(
+    game: Game,
+    actors: Mapping[int, Actor],
+    lam: float,
+    *,
+    stochastic: bool,
+    episodes: int = 1,
+    samples: int = 1,
+    aggregate: Aggregate = "mean",
+) -> dict[str, Any]:
+    """What ``prcli eval`` reports and writes: the ground truth of ``actors`` (determinised or sampled).
+
+    With ``samples`` > 1 (stochastic policies on a game evaluated by rollouts) the bracketing estimate of
+    :func:`stochastic_power` is added under ``"stochastic"``, beside the one-rollout-per-branch numbers.
+    """
+    from prcli.evaluate.evaluation import evaluate
+
+    if samples != 1 and not (stochastic and not game.enumerable):
+        raise PrcliError("--samples applies to --stochastic evaluation by rollouts (games that are not enumerable)")
+    res = evaluate(game, actors, lam, deterministic=not stochastic, aggregate=aggregate, episodes=episodes).to_json()
+    if samples != 1:
+        est = stochastic_power(game, actors, episodes=episodes, samples=samples, aggregate=aggregate).to_json()
+        res["stochastic"] = est
+    return res

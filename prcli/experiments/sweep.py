@@ -34,7 +34,7 @@ from prcli.experiments.sweep_spec import RunSpec, Sweep, config_diff
 from prcli.experiments.sweep_worker import FAILED, RUNNING, Job, execute, record_failure
 from prcli.io import atomic_write_json
 from prcli.train.config import load_config
-from prcli.train.rundir import RunDir
+from prcli.train.rundir import RunDir, stochastic_eval_matches
 
 BACKENDS = ("local", "ray")
 ROW_FILE, SWEEP_FILE = "sweep_row.json", "sweep.json"
@@ -170,10 +170,10 @@ def _killed(run: RunSpec, why: str = KILLED) -> RunOutcome:
     return RunOutcome(run, "failed", why)
 
 
-def _job(run: RunSpec, threads: int) -> Job:
+def _job(run: RunSpec, threads: int, stochastic_eval: tuple[int, int] | None = None) -> Job:
     cfg = run.config if run.explicit_threads else run.config.model_copy(update={"threads": threads})
     env = {k: v for k, v in os.environ.items() if k == "PRCLI_ENVS"}
-    return Job(str(run.run_dir), cfg.model_dump(by_alias=True), cfg.threads, str(Path.cwd()), env)
+    return Job(str(run.run_dir), cfg.model_dump(by_alias=True), cfg.threads, str(Path.cwd()), env, stochastic_eval)
 
 
 def _terminate(ex: ProcessPoolExecutor) -> None:
@@ -377,7 +377,11 @@ def run_sweep(
             emit(SweepEvent("failed", run, decided[run.run_dir]))
             continue
         atomic_write_json(run.run_dir / ROW_FILE, run.row_json(sweep.name))
-        if state == "finished":
+        if state == "finished" and sweep.stochastic_eval is not None and not stochastic_eval_matches(
+            run.run_dir, *sweep.stochastic_eval
+        ):
+            todo.append(run)  # trained, its stochastic evaluation not yet written: the worker writes it
+        elif state == "finished":
             (run.run_dir / FAILED).unlink(missing_ok=True)
             decided[run.run_dir] = finish(RunOutcome(run, "skipped", elapsed_s=_saved_elapsed(run.run_dir)))
             emit(SweepEvent("failed" if decided[run.run_dir].status == "failed" else "skipped", run, decided[run.run_dir]))
@@ -389,7 +393,7 @@ def run_sweep(
             todo.append(run)
     if todo:
         n = min(workers or cores(), len(todo))
-        jobs = [(run, _job(run, max(1, cores() // n))) for run in todo]
+        jobs = [(run, _job(run, max(1, cores() // n), sweep.stochastic_eval)) for run in todo]
         done = _run_local(jobs, n, emit, finish) if backend == "local" else _run_ray(jobs, workers, address, emit, finish)
         decided |= {o.run.run_dir: o for o in done}
     return SweepReport([decided[run.run_dir] for run in sweep.runs])

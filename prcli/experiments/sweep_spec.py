@@ -9,6 +9,7 @@ A sweep file (YAML, every key checked; all problems reported at once as ``dotted
     seeds: [0, 1, 2, 3, 4]                # a row may set its own
     runs_dir: results/runs/table4         # optional; `prcli sweep --runs-dir` wins
     export_dir: results/sweeps/table4     # optional; each finished run copied here (`--export-dir` wins)
+    evaluate_stochastic: {episodes: 5, samples: 16}  # optional; each run's eval_stochastic.json, in its worker
     rows:                                 # row key = table row name = run-directory prefix
       prim_ablate_adv_norm:
         display: PRIM ablate adversary norm
@@ -27,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from prcli.configs import find_config, merge_mappings
 from prcli.errors import PrcliError
@@ -55,6 +56,21 @@ class RowSpec(BaseModel):
         return dict(self.model_extra or {})
 
 
+class StochasticEvalSpec(BaseModel):
+    """``evaluate_stochastic``: after training, the worker writes what ``prcli eval RUN --stochastic`` would."""
+
+    model_config = ConfigDict(extra="forbid")
+    episodes: int = Field(5, ge=1, description="Sampled episodes (--episodes).")
+    samples: int = Field(16, ge=2, description="Rollouts per value, even (--samples; games evaluated by rollouts).")
+
+    @field_validator("samples")
+    @classmethod
+    def _even(cls, v: int) -> int:
+        if v % 2:
+            raise ValueError(f"must be even (the cross-fitted estimate splits the rollouts), got {v}")
+        return v
+
+
 class SweepSpec(BaseModel):
     """The whole sweep file (see the module docstring)."""
 
@@ -67,6 +83,11 @@ class SweepSpec(BaseModel):
     runs_dir: str | None = Field(None, description="Where the run directories go (default results/runs/<name>).")
     export_dir: str | None = Field(
         None, description="Copy each run here as it finishes, with slim models and provenance.json (default: no export)."
+    )
+    evaluate_stochastic: StochasticEvalSpec | None = Field(
+        None,
+        description="Also each run's eval_stochastic.json (`prcli eval RUN --stochastic --episodes E --samples M`), "
+        "written by the run's worker after training, so the export carries it (default: none).",
     )
     rows: dict[str, Any] = Field(description="Table rows by name, in table order (each a :class:`RowSpec`).")
 
@@ -128,6 +149,7 @@ class Sweep:
     rows: tuple[RowInfo, ...]
     runs: tuple[RunSpec, ...]
     export_dir: Path | None = None
+    stochastic_eval: tuple[int, int] | None = None  # (episodes, samples) of evaluate_stochastic
 
     def exported(self, run: RunSpec) -> Path | None:
         """Where ``run``'s export goes (``<export_dir>/<run label>``), None without an export directory."""
@@ -333,4 +355,6 @@ def load_sweep(
         problems += _check_games(runs)
     if problems:
         raise PrcliError(f"{path}: " + "; ".join(problems))
-    return Sweep(name, path, root, tuple(rows), tuple(runs), export_root)
+    ev = spec.evaluate_stochastic
+    stochastic_eval = (ev.episodes, ev.samples) if ev is not None else None
+    return Sweep(name, path, root, tuple(rows), tuple(runs), export_root, stochastic_eval)

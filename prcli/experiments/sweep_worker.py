@@ -33,6 +33,7 @@ class Job:
     threads: int
     cwd: str
     env: dict[str, str] = field(default_factory=dict)
+    stochastic_eval: tuple[int, int] | None = None  # (episodes, samples): eval_stochastic.json after training
 
 
 def record_failure(run_dir: Path, message: str, tb: str = "") -> None:
@@ -51,8 +52,9 @@ def _prepare(job: Job) -> None:
 def execute(job: Job) -> dict[str, Any]:
     """Train, resume or reuse one run in this process; a failing run is recorded, not raised.
 
-    Returns ``{"status": "trained" | "resumed" | "reused" | "failed", "error": ..., "elapsed_s": ..., "worker": ...}``
-    (``worker``: :func:`prcli.experiments.provenance.worker_info`).
+    With ``job.stochastic_eval`` the run's ``eval_stochastic.json`` follows (unless it is there with the same
+    episodes and samples). Returns ``{"status": "trained" | "resumed" | "reused" | "failed", "error": ...,
+    "elapsed_s": ..., "worker": ...}`` (``worker``: :func:`prcli.experiments.provenance.worker_info`).
     """
     _prepare(job)
     import torch
@@ -65,6 +67,12 @@ def execute(job: Job) -> dict[str, Any]:
     atomic_write_json(run_dir / RUNNING, {"pid": os.getpid(), "host": socket.gethostname(), "started": started})
     try:
         final, how = run_or_reuse(TrainConfig.model_validate(job.config), run_dir, progress=False)
+        if job.stochastic_eval is not None:
+            from prcli.train.rundir import stochastic_eval_matches, write_stochastic_eval
+
+            episodes, samples = job.stochastic_eval
+            if not stochastic_eval_matches(run_dir, episodes, samples):
+                write_stochastic_eval(run_dir, episodes=episodes, samples=samples)
     except Exception as e:  # noqa: BLE001 - one failing run must not stop the sweep; it is recorded in failed.json
         message = str(e) if isinstance(e, PrcliError) else f"{type(e).__name__}: {e}"
         record_failure(run_dir, message, traceback.format_exc())

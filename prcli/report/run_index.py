@@ -186,7 +186,16 @@ def default_results_dirs(root: Path = Path("results/runs")) -> list[Path]:
 _LAYOUT = RunDir(Path("."))
 #: what ``prcli export`` copies of a finished run besides its models (no logs); eval.json goes last
 EXPORT_FILES = tuple(
-    p.name for p in (_LAYOUT.config, _LAYOUT.metrics, _LAYOUT.sweep_row, _LAYOUT.strategy, _LAYOUT.provenance, _LAYOUT.eval)
+    p.name
+    for p in (
+        _LAYOUT.config,
+        _LAYOUT.metrics,
+        _LAYOUT.sweep_row,
+        _LAYOUT.strategy,
+        _LAYOUT.provenance,
+        _LAYOUT.eval_variant(None, True),  # eval_stochastic.json (prcli eval --stochastic; a sweep's evaluate_stochastic)
+        _LAYOUT.eval,
+    )
 )
 #: files of ``models/`` an export leaves out (the trainer's resume state and a power net's label replay; the
 #: loaders never read them)
