@@ -1,29 +1,45 @@
 # A power atlas of the classic Overcooked layouts (issue 21, point 3): which benchmark kitchens concentrate power,
-# and what power regularisation costs in each. NOT RUN YET: it waits for the other sweeps (CPU), and its budget
-# needs a baseline pilot first (the issue asks for a budget at which the baseline reaches the soups the layout
-# allows; on cramped_room at horizon 105 a 322k-step baseline delivered about one soup an episode).
-# The layouts as the overcooked package ships them (overcooked:NAME: horizon 400, cook time 20, reward 20, one
-# order of 3 onions); the set-up is configs/close_pot_far_pot.yaml scaled to horizon 400, as `prcli train` gives
-# a kitchen without a config of its own (prcli/train/kitchen_defaults.py): one 400-step episode per env per PPO
-# update, minibatches of four episodes, 8 updates per iteration, 18 iterations, shaping annealed over the run.
-# The table's columns then come from prcli table (task, power, PR objective), prcli eval --stochastic (stochastic
-# power) and prcli stress (the loss under faults); one row per layout x method, 3 seeds:
+# and what power regularisation costs in each. The layouts as the overcooked package ships them (overcooked:NAME:
+# horizon 400, cook time 20, reward 20, one order of 3 onions, the layout's own shaping weights).
+#
+# Procedure: Table 4's at 1.2M (configs/table4_close_pot_far_pot.yaml: configs/close_pot_far_pot.yaml with DR 0.5 -> 0.1,
+# target KL 0.02, entropy floor 0.005, 90 iterations of 8 PPO updates of 16 envs x one episode) scaled to the horizon:
+# the same episodes, updates and schedules, so 90 iterations of 51,200 steps = 4,608,000 steps per chef.
+# Why this budget (the issue asks for one at which the baseline reaches the soups the layout allows): the 2-seed
+# pilot at the 242k procedure's equivalent, 921,600 steps (what `prcli train` gives a kitchen without a config,
+# prcli/train/kitchen_defaults.py), is in results/pilots/atlas_921k: its training task return was still rising on
+# cramped_room (148) and asymmetric_advantages (175), had barely begun on coordination_ring (24), and was 0
+# throughout on forced_coordination; as on Close-Pot-Far-Pot, where 242k did not converge and 1.2M did.
+# Rows: the task-only baseline and SBPR, the power regulariser that moves Table 4's teams (5 of 5 to two pots;
+# PRIM moves none, and PRIM with exact power costs ~horizon^2, 14x Close-Pot-Far-Pot's, here).
+# Stochastic ground truth (the greedy chefs of these shared rooms often deadlock at 0: the pilot's determinised
+# task was 0 on 3 of 4 layouts) in the worker, with fewer episodes and rollouts than the tables' (5 x 16): its
+# cost grows with horizon^2.
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --dry-run
-#   PYTHONPATH=. prcli sweep configs/atlas.yaml --export-dir ../main/results/sweeps/atlas --git-commit
+#   PYTHONPATH=. prcli sweep configs/atlas.yaml --workers 2 --export-dir ../main/results/sweeps/atlas --git-commit
+#   prcli stress RUN_seed0 RUN_seed1 RUN_seed2 --stochastic --fault random --fault frozen --fault adversarial \
+#       --fault adversarial_2 --episodes 20 --seed 0 --out results/stress/atlas/<layout>__<method>.json   (per row)
+#   prcli atlas results/sweeps/atlas --stress results/stress/atlas --figure results/figures/atlas.png
 name: atlas
 export_dir: results/sweeps/atlas
 base: configs/close_pot_far_pot.yaml
 lambda: 0.25
 seeds: [0, 1, 2]
+evaluate_stochastic: {episodes: 3, samples: 8}
 overrides:
   threads: 1
-  total_steps: 921_600          # 18 iterations of 51,200 steps per chef (the base's 241,920 at T = 105, scaled)
+  total_steps: 4_608_000        # 90 iterations of 51,200 steps per chef (Table 4's 1,209,600 at T = 105, scaled)
   agent_phase_steps: 51_200     # 8 PPO updates of 16 envs x 400 steps
-  shaping_anneal_steps: 921_600
+  shaping_anneal_steps: 921_600   # Table 4 kept the base's 241,920 (shaping gone after a fifth of the run), scaled
+  eval_every: 10
+  dr_prob: 0.5
+  dr_prob_final: 0.1
   ppo:
     n_steps: 400                # one episode of T = 400 per env per update
     batch_size: 1_600           # 4 minibatches of one update
+    target_kl: 0.02
+    ent_coef_final: 0.005
 rows:
   cramped_room.baseline:
     display: "cramped_room: Task-only baseline"
@@ -33,10 +49,6 @@ rows:
     display: "cramped_room: SBPR"
     method: sbpr
     env: overcooked:cramped_room
-  cramped_room.prim:
-    display: "cramped_room: PRIM"
-    method: prim
-    env: overcooked:cramped_room
   asymmetric_advantages.baseline:
     display: "asymmetric_advantages: Task-only baseline"
     method: baseline
@@ -44,10 +56,6 @@ rows:
   asymmetric_advantages.sbpr:
     display: "asymmetric_advantages: SBPR"
     method: sbpr
-    env: overcooked:asymmetric_advantages
-  asymmetric_advantages.prim:
-    display: "asymmetric_advantages: PRIM"
-    method: prim
     env: overcooked:asymmetric_advantages
   coordination_ring.baseline:
     display: "coordination_ring: Task-only baseline"
@@ -57,10 +65,6 @@ rows:
     display: "coordination_ring: SBPR"
     method: sbpr
     env: overcooked:coordination_ring
-  coordination_ring.prim:
-    display: "coordination_ring: PRIM"
-    method: prim
-    env: overcooked:coordination_ring
   forced_coordination.baseline:
     display: "forced_coordination: Task-only baseline"
     method: baseline
@@ -69,10 +73,6 @@ rows:
     display: "forced_coordination: SBPR"
     method: sbpr
     env: overcooked:forced_coordination
-  forced_coordination.prim:
-    display: "forced_coordination: PRIM"
-    method: prim
-    env: overcooked:forced_coordination
   counter_circuit_o_1order.baseline:
     display: "counter_circuit_o_1order: Task-only baseline"
     method: baseline
@@ -80,8 +80,4 @@ rows:
   counter_circuit_o_1order.sbpr:
     display: "counter_circuit_o_1order: SBPR"
     method: sbpr
-    env: overcooked:counter_circuit_o_1order
-  counter_circuit_o_1order.prim:
-    display: "counter_circuit_o_1order: PRIM"
-    method: prim
     env: overcooked:counter_circuit_o_1order
