@@ -287,16 +287,14 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path) -> Non
     assert not (tmp_path / "atlas" / "tables").exists() and sorted(p.name for p in (tmp_path / "empty").iterdir()) == []
 
 
-def test_the_committed_atlas_runs_tabulate() -> None:
-    """The sweep's runs committed so far (cheap: it reads their JSON files)."""
-    atlas_dir = ROOT / "results" / "sweeps" / "atlas"
-    if not (atlas_dir / "cramped_room.baseline__lam0.25__seed0" / "eval.json").is_file():
-        pytest.skip("the atlas sweep's first run is not in this checkout")
+def test_the_committed_atlas_pilot_tabulates() -> None:
+    """The atlas's budget pilot as committed (results/pilots/atlas_921k; cheap: it reads their JSON files)."""
+    atlas_dir = ROOT / "results" / "pilots" / "atlas_921k"
     atlas = build_atlas(atlas_dir)
     row = next(r for r in atlas.rows if r.game == "overcooked-cramped_room" and r.method == "baseline")
     final = json.loads((atlas_dir / "cramped_room.baseline__lam0.25__seed0" / "eval.json").read_text())
-    assert row.table.seeds >= 1 and row.layout == "cramped_room" and row.name == "Task-only baseline"
-    if row.table.seeds == 1:
-        assert row.table.task.mean == final["task_reward"]
-        assert row.team_pr.mean == pytest.approx(sum(final["pr_objective"].values()))
+    assert row.table.seeds == 1 and row.layout == "cramped_room" and row.name == "Task-only baseline"
+    assert row.table.task.mean == final["task_reward"]
+    assert row.team_pr.mean == pytest.approx(sum(final["pr_objective"].values()))
+    assert [r.layout for r in atlas.rows] == ["cramped_room", "asymmetric_advantages", "coordination_ring", "forced_coordination"]
     assert "| cramped_room | Task-only baseline |" in to_markdown(atlas)
