@@ -12,6 +12,7 @@ export_dir: results/sweeps/table5_explosion_1200k_beyond
 base: configs/explosion.yaml
 lambda: 0.0001
 seeds: [0, 1, 2, 3, 4]
+evaluate_stochastic: {episodes: 5, samples: 16}   # each run's eval_stochastic.json, in its worker
 overrides:
   threads: 1
   total_steps: 1_209_600
@@ -30,3 +31,12 @@ rows:
     power_estimator: exact
     exact_power_fraction: 0.1
     lambda_ramp_steps: 604_800
+  # As Close-Pot-Far-Pot's late rows (configs/table4_close_pot_far_pot_beyond.yaml): no power penalty for the first
+  # half, while the team learns to cook (and the explosion penalty ramps in), then λ rises over a quarter and holds.
+  prim_exact_late:
+    display: PRIM, exact power, late λ ramp
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
