@@ -133,6 +133,15 @@ def atomic_write_text(path: Path, text: str) -> Path:
     return atomic_write(path, write)
 
 
+def atomic_write_png(fig: Any, path: Path, dpi: int = 120) -> Path:
+    """Save a matplotlib figure to ``path`` as PNG with :func:`atomic_write`, then close it."""
+    import matplotlib.pyplot as plt
+
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
+    plt.close(fig)
+    return path
+
+
 def atomic_write_json(path: Path, obj: Any) -> Path:
     """Write ``obj`` as indented JSON to ``path`` atomically."""
     return atomic_write_text(path, json.dumps(obj, indent=2) + "\n")

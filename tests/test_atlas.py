@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from fake_runs import AGENTS, final_eval
 from typer.testing import CliRunner
 
 from prcli.cli import app
@@ -18,7 +19,6 @@ from prcli.report.atlas import build_atlas, to_csv, to_markdown
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]
-AGENTS = ("player_0", "player_1")
 LAM = 0.25
 DISPLAY = {"baseline": "Task-only baseline", "sbpr": "SBPR", "prim": "PRIM"}
 
@@ -39,14 +39,7 @@ def make_run(
     game = f"overcooked-{layout}"
     info = {"sweep": "atlas", "row": f"{layout}.{method}", "display": f"{layout}: {DISPLAY[method]}", "method": method}
     (d / "sweep_row.json").write_text(json.dumps(info | {"lambda": LAM, "seed": seed, "game": game}))
-    final = {
-        "task_reward": task,
-        "task_reward_per_agent": dict.fromkeys(AGENTS, task),
-        "power": dict(zip(AGENTS, power, strict=True)),
-        "pr_objective": {a: task - LAM * p for a, p in zip(AGENTS, power, strict=True)},
-        "lambda": LAM,
-        "training": {"iterations": 3, "env_steps": dict.fromkeys(AGENTS, 1000), "elapsed_s": 5.0, "stopped": "completed"},
-    }
+    final = final_eval(task, power, LAM, elapsed=5.0)
     (d / "eval.json").write_text(json.dumps(final))
     if stochastic is not None:
         s_task, plugin, crossfit = stochastic

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from fake_runs import AGENTS, final_eval
 from typer.testing import CliRunner
 
 from prcli.cli import app
@@ -19,7 +20,6 @@ from prcli.report.tables import REFERENCE_FILE, build_table, load_reference, to_
 
 runner = CliRunner()
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "power_regularization_aamas23.tex"
-AGENTS = ("player_0", "player_1")
 
 
 def make_run(
@@ -38,14 +38,7 @@ def make_run(
     """A finished run directory as `prcli sweep` leaves it, without training anything."""
     d = root / f"{row}__lam{lam:g}__seed{seed}"
     d.mkdir(parents=True)
-    final = {
-        "task_reward": task,
-        "task_reward_per_agent": dict.fromkeys(AGENTS, task),
-        "power": dict(zip(AGENTS, power, strict=True)),
-        "pr_objective": {a: task - lam * p for a, p in zip(AGENTS, power, strict=True)},
-        "lambda": lam,
-        "training": {"iterations": 3, "env_steps": dict.fromkeys(AGENTS, 1000), "elapsed_s": elapsed, "stopped": "completed"},
-    }
+    final = final_eval(task, power, lam, elapsed)
     (d / "eval.json").write_text(json.dumps(final))
     if meta:
         info = {"row": row, "display": display or row, "lambda": lam, "seed": seed, "game": game}

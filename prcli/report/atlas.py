@@ -31,7 +31,7 @@ from prcli.errors import PrcliError, plural
 from prcli.io import atomic_write_text
 from prcli.report.run_index import RowRuns, find_runs, group_rows, row_order
 from prcli.report.stress_tables import load_results
-from prcli.report.tables import MISSING, Stat, TableRow, _pm, build_table, measured_text
+from prcli.report.tables import MISSING, Stat, TableRow, build_table, measured_text, plus_minus
 
 BASELINE = "baseline"
 #: the prefix of the game name ``overcooked:NAME`` loads as; the layout column leaves it out
@@ -233,15 +233,15 @@ def _cells(r: AtlasRow) -> list[str]:
         r.layout,
         r.name,
         _seeds_text(r),
-        _pm(t.stochastic.task if t.stochastic else None, 1),
-        _pm(r.stochastic_power, 1),
+        plus_minus(t.stochastic.task if t.stochastic else None, 1),
+        plus_minus(r.stochastic_power, 1),
         _bracket(r),
-        _pm(r.stochastic_pr, 1),
+        plus_minus(r.stochastic_pr, 1),
         _ratio_text(r.stochastic_power_ratio, r),
         _stress_text(r),
-        _pm(t.task, 1),
-        _pm(t.team_power, 1),
-        _pm(r.team_pr, 1),
+        plus_minus(t.task, 1),
+        plus_minus(t.team_power, 1),
+        plus_minus(r.team_pr, 1),
         _ratio_text(r.power_ratio, r),
     ]
 

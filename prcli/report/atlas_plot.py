@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from prcli.io import atomic_write  # noqa: E402
+from prcli.io import atomic_write_png  # noqa: E402
 from prcli.report.atlas import BASELINE, Atlas, AtlasRow  # noqa: E402
 
 #: a method's colour: the same in every panel (others take the next of the cycle, in table order)
@@ -93,9 +93,4 @@ def plot_atlas(a: Atlas, path: Path) -> Path:
     fig.suptitle(f"Power atlas (λ = {lams}): task reward against team power, baseline → power-regularised", fontsize=11)
     fig.tight_layout(rect=(0, 0.07 if nrows == 1 else 0.05, 1, 1))
 
-    def save(tmp: Path) -> None:
-        fig.savefig(tmp, dpi=120, format="png")
-
-    atomic_write(path, save)
-    plt.close(fig)
-    return path
+    return atomic_write_png(fig, path)

@@ -85,7 +85,7 @@ def plot_stress(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from prcli.io import atomic_write
+    from prcli.io import atomic_write_png
 
     curves = stress_curves(results)
     egos = sorted({ego for axis in curves.values() for pol in axis.values() for ego in pol})
@@ -111,12 +111,7 @@ def plot_stress(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
     fig.suptitle(f"{results[0][1]['game']}: robustness to a faulty co-player", fontsize=11)
     fig.tight_layout()
 
-    def save(tmp: Path) -> None:
-        fig.savefig(tmp, dpi=120, format="png")
-
-    atomic_write(path, save)
-    plt.close(fig)
-    return path
+    return atomic_write_png(fig, path)
 
 
 def plot_stress_drops(results: list[tuple[str, dict[str, Any]]], path: Path) -> Path:
@@ -132,7 +127,7 @@ def plot_stress_drops(results: list[tuple[str, dict[str, Any]]], path: Path) -> 
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from prcli.io import atomic_write
+    from prcli.io import atomic_write_png
 
     faults = [f["name"] for f in results[0][1]["faults"]]
     egos = list(results[0][1]["faults"][0]["egos"])
@@ -165,9 +160,4 @@ def plot_stress_drops(results: list[tuple[str, dict[str, Any]]], path: Path) -> 
     fig.suptitle(f"{results[0][1]['game']}: what a faulty co-player costs each team", fontsize=11)
     fig.tight_layout()
 
-    def save(tmp: Path) -> None:
-        fig.savefig(tmp, dpi=120, format="png")
-
-    atomic_write(path, save)
-    plt.close(fig)
-    return path
+    return atomic_write_png(fig, path)

@@ -227,12 +227,13 @@ def build_table(game: str, groups: list[RowRuns], *, reference: str = "none", co
 
 
 # ---- formatting -------------------------------------------------------------------------------
-def _pm(s: Stat | None, decimals: int, sep: str = " ± ") -> str:
+def plus_minus(s: Stat | None, decimals: int, sep: str = " ± ") -> str:
+    """``mean ± std`` at ``decimals`` (— for a missing cell)."""
     return MISSING if s is None else f"{s.mean:.{decimals}f}{sep}{s.std:.{decimals}f}"
 
 
 def _ref_pm(pair: tuple[float, float] | None, decimals: int, sep: str = " ± ") -> str:
-    return MISSING if pair is None else _pm(Stat(pair[0], pair[1], 0), decimals, sep)
+    return MISSING if pair is None else plus_minus(Stat(pair[0], pair[1], 0), decimals, sep)
 
 
 def _per_row_lambda(t: ResultsTable) -> bool:
@@ -247,7 +248,7 @@ def _headers(t: ResultsTable) -> list[str]:
 
 def _cells(t: ResultsTable, r: TableRow, decimals: int, sep: str = " ± ") -> list[str]:
     lam = [f"{r.lam:g}"] if _per_row_lambda(t) else []
-    return [*lam, *[_pm(s, decimals, sep) for s in (r.task, *r.power, *r.pr_objective)]]
+    return [*lam, *[plus_minus(s, decimals, sep) for s in (r.task, *r.power, *r.pr_objective)]]
 
 
 def _ref_cells(t: ResultsTable, row: str, decimals: int, sep: str = " ± ") -> tuple[str, list[str]]:
@@ -288,7 +289,7 @@ def to_markdown(t: ResultsTable, decimals: int = 1) -> str:
         "|" + "---|" * len(head),
     ]
     for r in t.rows:
-        cells = [r.display, str(r.seeds), *_cells(t, r, decimals), _pm(r.team_power, decimals), _pm(r.elapsed_s, 1)]
+        cells = [r.display, str(r.seeds), *_cells(t, r, decimals), plus_minus(r.team_power, decimals), plus_minus(r.elapsed_s, 1)]
         cells.append(_fmt_steps(r.env_steps))
         lines.append("| " + " | ".join(cells) + " |")
     lines += _stochastic_markdown(t)
@@ -331,7 +332,7 @@ def _stochastic_markdown(t: ResultsTable) -> list[str]:
         assert st is not None
         power = [f"{lo:,.0f}–{hi:,.0f} ± {ci:,.0f}" for lo, hi, ci in zip(st.power_low, st.power_high, st.ci95, strict=True)]
         runs = f"{'/'.join(map(str, st.samples))} × {'/'.join(map(str, st.episodes))}"
-        out.append("| " + " | ".join([r.display, f"{st.seeds} of {r.seeds}", _pm(st.task, 1), *power, runs]) + " |")
+        out.append("| " + " | ".join([r.display, f"{st.seeds} of {r.seeds}", plus_minus(st.task, 1), *power, runs]) + " |")
     return out
 
 

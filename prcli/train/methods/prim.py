@@ -206,7 +206,7 @@ class ExactPowerReward:
     ) -> np.ndarray:
         ramp = self.ramp
         self._steps.append((np.array(env.t, dtype=int), list(states), np.array(joint, dtype=int), ramp.weight(), ramp.started()))
-        self.ramp.steps += len(states)
+        ramp.steps += len(states)
         env.last_power = np.zeros(len(states))  # known at rollout end (settle)
         return np.zeros(len(states))
 
@@ -308,7 +308,7 @@ class DistilledPowerReward(ExactPowerReward):
         steps, n, times, states, joint, weights, on = self._take_steps()
         if not on.any():  # before ramp_start: no labels, no fit, no predictions
             return np.zeros((steps, n)), np.zeros((steps, n))
-        chosen = np.flatnonzero(self.rng.random(len(states)) < self.fraction) if on.all() else self._draw(on)
+        chosen = self._draw(on)
         labels = self.power(times[chosen], [states[k] for k in chosen], joint[chosen])
         self.net.add_and_fit([states[k] for k in chosen], joint[chosen], labels)
         power = self.net.predict(states, joint)
