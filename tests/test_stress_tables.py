@@ -3,6 +3,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from prcli.cli import app
@@ -46,6 +47,14 @@ def test_stress_table_and_figure(tmp_path: Path) -> None:
     x, y = rows["| X__q0.0 | player_0"], rows["| Y__q0.0 | player_0"]
     assert x.split(" | ")[2] == "3 ± 0" and y.split(" | ")[2] == "2 ± 0"
     assert x.endswith("k=1: 3 |") and y.endswith("k=1: 0 |")  # X carries 3 power, Y none (prcli solve's answer)
+    for line in (x, y):  # mean drop = the mean of the row's per-fault drops (the numbers in parentheses)
+        cells = line.strip("| ").split(" | ")
+        drops = [float(c.split("(")[1].split(")")[0]) for c in cells[3:-2]]
+        assert float(cells[-2]) == pytest.approx(sum(drops) / len(drops), rel=1e-2)
+    ranked = runner.invoke(app, ["stress-table", *map(str, files), "--out", str(tmp_path / "t3.md")])
+    assert ranked.exit_code == 0, ranked.output
+    t3 = (tmp_path / "t3.md").read_text()
+    assert "Spearman ρ = " in t3 and "over 8 (policy, ego) pairs" in t3
     bars = tmp_path / "bars.png"
     result = runner.invoke(app, ["stress-table", *map(str, files[::2]), "--out", str(tmp_path / "t2.md"), "--figure", str(bars)])
     assert result.exit_code == 0, result.output

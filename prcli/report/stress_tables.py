@@ -29,20 +29,46 @@ def load_results(paths: list[Path]) -> list[tuple[str, dict[str, Any]]]:
     return out
 
 
+def power_and_drop(results: list[tuple[str, dict[str, Any]]]) -> list[tuple[str, str, float | None, float]]:
+    """Per (policy, ego): its 1-step power and its mean drop over the table's fault models.
+
+    The power is the first fault's that reports one (the adversarial k = 1 fault; None without); each drop
+    is the mean over episodes and runs.
+    """
+    faults = [f["name"] for f in results[0][1]["faults"]]
+    out = []
+    for label, res in results:
+        by_name = {f["name"]: f for f in res["faults"]}
+        for ego in res["faults"][0]["egos"]:
+            egos = [by_name[name]["egos"][ego] for name in faults]
+            power = next((float(e["power"]["mean"]) for e in egos if e.get("power")), None)
+            out.append((label, ego, power, float(sum(e["drop"]["mean"] for e in egos) / len(egos))))
+    return out
+
+
 def stress_markdown(results: list[tuple[str, dict[str, Any]]], command: str) -> str:
-    """One row per (policy, ego): fault-free return, then per fault the faulted return, drop and worst case."""
+    """One row per (policy, ego): fault-free return, then per fault the faulted return, drop and worst case.
+
+    Then each row's mean drop over the faults, and below the table the Spearman rank correlation of 1-step
+    power with that mean drop over the (policy, ego) pairs (where at least three report a power).
+    """
+    from prcli.report.diagnosis import spearman
+
     game = results[0][1]["game"]
     faults = [f["name"] for f in results[0][1]["faults"]]
-    head = ["policy", "ego", "fault-free"] + [f"{f}: return (drop) [worst]" for f in faults] + ["power_k (adversarial)"]
+    head = ["policy", "ego", "fault-free"] + [f"{f}: return (drop) [worst]" for f in faults]
+    head += ["mean drop", "power_k (adversarial)"]
     lines = [
         f"# Stress test: {game}",
         "",
         f"Regenerate with `{command}`. Mean ± std over episodes (and runs); *drop* = fault-free − faulted,",
-        "paired per episode; *worst* = the ego's return at the worst fault time (timed faults).",
+        "paired per episode; *worst* = the ego's return at the worst fault time (timed faults); *mean drop* = the",
+        "mean of the drops over the fault models.",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
     ]
+    pairs = iter(power_and_drop(results))
     for label, res in results:
         by_name = {f["name"]: f for f in res["faults"]}
         for ego in res["faults"][0]["egos"]:
@@ -54,8 +80,13 @@ def stress_markdown(results: list[tuple[str, dict[str, Any]]], command: str) -> 
                 row.append(f"{_cell(e['faulted'])} ({e['drop']['mean']:.3g}){worst}")
                 if e.get("power"):
                     powers.append(f"k={by_name[name]['params'].get('k')}: {e['power']['mean']:.4g}")
+            row.append(f"{next(pairs)[3]:.3g}")
             row.append(", ".join(powers) or "—")
             lines.append("| " + " | ".join(row) + " |")
+    ranked = [(p, d) for _, _, p, d in power_and_drop(results) if p is not None]
+    rho = spearman([p for p, _ in ranked], [d for _, d in ranked])
+    if rho == rho:  # not NaN: at least three pairs, neither series constant
+        lines += ["", f"1-step power against mean drop: Spearman ρ = {rho:.2f} over {len(ranked)} (policy, ego) pairs."]
     return "\n".join(lines) + "\n"
 
 
@@ -133,7 +164,6 @@ def plot_stress_drops(results: list[tuple[str, dict[str, Any]]], path: Path) -> 
     egos = list(results[0][1]["faults"][0]["egos"])
     fig, axes = plt.subplots(1, len(egos) + 1, figsize=(5.2 * (len(egos) + 1), 4.2), squeeze=False)
     width = 0.8 / max(1, len(results))
-    points: list[tuple[str, str, float, float]] = []
     for col, ego in enumerate(egos):
         ax = axes[0][col]
         for b, (label, res) in enumerate(results):
@@ -141,15 +171,13 @@ def plot_stress_drops(results: list[tuple[str, dict[str, Any]]], path: Path) -> 
             drops = [by_name[name]["egos"][ego]["drop"] for name in faults]
             xs = np.arange(len(faults)) + (b - (len(results) - 1) / 2) * width
             ax.bar(xs, [d["mean"] for d in drops], width, yerr=[d["std"] for d in drops], capsize=2, label=label, alpha=0.85)
-            power = next((by_name[n]["egos"][ego]["power"]["mean"] for n in faults if by_name[n]["egos"][ego].get("power")), None)
-            if power is not None:
-                points.append((label, ego, float(power), float(np.mean([d["mean"] for d in drops]))))
         ax.set_xticks(np.arange(len(faults)), faults, fontsize=8)
         ax.set_ylabel(f"drop in {ego}'s return (fault-free − faulted)")
         ax.set_title(f"ego {ego}: loss under each fault (mean ± std)", fontsize=9)
         ax.grid(alpha=0.3, axis="y")
         ax.legend(fontsize=7)
     ax = axes[0][-1]
+    points = [(label, ego, power, drop) for label, ego, power, drop in power_and_drop(results) if power is not None]
     for label, ego, power, drop in points:
         ax.scatter(power, drop, s=30)
         ax.annotate(f"{label} / {ego}", (power, drop), fontsize=7, xytext=(3, 3), textcoords="offset points")
