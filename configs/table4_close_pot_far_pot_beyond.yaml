@@ -95,3 +95,14 @@ rows:
     method: prim
     power_value: task
     task_value_lambda: 0.95
+  # λ = 0.05 with a quarter of the steps valued instead of a tenth (each carries 4× its power, not 10×): the same
+  # unbiased penalty with 2.5× less variance, at the cost of valuing 2.5× more steps in the penalty half. Same seeds, so
+  # up to step 604,800 each run is the λ = 0.05 row's own (λ = 0 there and nothing is valued); only the penalty's noise differs.
+  prim_exact_late_lam0.05_f0.25:
+    display: PRIM, exact power on a quarter of the steps, late λ ramp, λ = 0.05
+    method: prim
+    lambda: 0.05
+    power_estimator: exact
+    exact_power_fraction: 0.25
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
