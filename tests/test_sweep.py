@@ -366,3 +366,43 @@ def test_sigterm_stops_the_sweep_and_its_workers_leaving_a_resumable_run(tmp_pat
         assert time.monotonic() < deadline, f"worker {worker} outlived the sweep"
         time.sleep(0.1)
     assert inspect_run(load_sweep(cfg).runs[0])[0] == "interrupted" and not (run_dir / "eval.json").exists()
+
+
+
+def test_sigint_to_the_sweep_alone_stops_a_reused_worker_too(tmp_path: Path) -> None:
+    """``kill -INT <sweep pid>`` (not the process group) while a second run trains in the first run's worker.
+
+    (A sweep started with ``&`` from a non-interactive shell ignores SIGINT, as every such job does; the README
+    says to stop one with SIGTERM, which ``test_sigterm_stops_the_sweep_and_its_workers...`` covers.)
+    """
+    import subprocess
+
+    overrides = {"total_steps": 256 * 4, "agent_phase_steps": 256, "eval_every": 100, "threads": 1}
+    rows = {
+        "baseline": {"method": "baseline", "seeds": [0]},
+        "long": {"method": "baseline", "seeds": [1], "total_steps": 256 * 400},  # long enough to be interrupted
+    }
+    cfg = write_sweep(tmp_path, overrides=overrides, rows=rows)
+    first, second = (r.run_dir for r in load_sweep(cfg).runs)
+    main = "import sys; from prcli.cli import main; sys.argv = ['prcli', *sys.argv[1:]]; main()"
+    sweep = subprocess.Popen([sys.executable, "-c", main, "sweep", str(cfg), "--workers", "1"], cwd=ROOT)
+    try:
+        deadline = time.monotonic() + 120
+        while not (second / "models" / "state.json").exists():  # the first run done, the second under way
+            assert time.monotonic() < deadline and sweep.poll() is None
+            time.sleep(0.05)
+        assert (first / "eval.json").exists()
+        worker = json.loads((second / "running.json").read_text())["pid"]
+        sweep.send_signal(signal.SIGINT)
+        assert sweep.wait(60) != 0
+    finally:
+        sweep.kill()
+    deadline = time.monotonic() + 30
+    while True:  # the reused worker is gone too
+        try:
+            os.kill(worker, 0)
+        except ProcessLookupError:
+            break
+        assert time.monotonic() < deadline, f"worker {worker} outlived the sweep"
+        time.sleep(0.1)
+    assert inspect_run(load_sweep(cfg).runs[1])[0] == "interrupted"
