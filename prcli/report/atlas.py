@@ -24,6 +24,7 @@ import csv
 import io
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -83,6 +84,7 @@ class Atlas:
     command: str
     measured: str | None
     stress_dir: Path | None
+    stochastic_settings: tuple[tuple[int, int], ...] = ()  # the (episodes, samples) the runs' eval_stochastic.json used
 
 
 def _method(group: RowRuns) -> str:
@@ -184,7 +186,13 @@ def build_atlas(results_dir: Path, *, stress_dir: Path | None = None, command: s
     stress, unmatched = _stress_cells(stress_dir, groups) if stress_dir is not None else ({}, ())
     rows = [r for game in games for r in _game_rows(by_game[game], stress)]
     lacking = tuple(r.run_dir for r in records if not r.stochastic)
-    return Atlas(tuple(rows), len(records), lacking, unmatched, command, measured_text(groups), stress_dir)
+    settings = tuple(sorted({_stochastic_setting(r.stochastic) for r in records if r.stochastic}))
+    return Atlas(tuple(rows), len(records), lacking, unmatched, command, measured_text(groups), stress_dir, settings)
+
+
+def _stochastic_setting(st: dict[str, Any]) -> tuple[int, int]:
+    """(episodes, samples per branch) of one ``eval_stochastic.json``'s estimate (samples 1 where it is exact)."""
+    return int(st.get("episodes", 1)), int(st.get("samples", 1))
 
 
 # ---- formatting -------------------------------------------------------------------------------
@@ -249,11 +257,14 @@ def _cells(r: AtlasRow) -> list[str]:
 def _caption(a: Atlas) -> list[str]:
     lams = sorted({r.table.lam for r in a.rows})
     lacking = len(a.lacking_stochastic)
+    made = "; ".join(f"{plural(e, 'episode')} × {plural(m, 'sample')} per branch" for e, m in a.stochastic_settings)
+    episodes, samples = a.stochastic_settings[0] if len(a.stochastic_settings) == 1 else (5, 16)
     stoch = (
-        f"All {plural(a.runs, 'run')} have `eval_stochastic.json`."
+        f"All {plural(a.runs, 'run')} have `eval_stochastic.json` ({made})."
         if not lacking
-        else f"{lacking} of {plural(a.runs, 'run')} lack `eval_stochastic.json` (`prcli eval RUN --stochastic --samples 16 "
-        "--episodes 5`): a row's stochastic cells are over the seeds that have one (Seeds says how many), — where none has."
+        else f"{lacking} of {plural(a.runs, 'run')} lack `eval_stochastic.json` (`prcli eval RUN --stochastic --samples {samples} "
+        f"--episodes {episodes}`{', as the others' if made else ''}): a row's stochastic cells are over the seeds that have "
+        "one (Seeds says how many), — where none has."
     )
     if a.stress_dir is None:
         stress = "Loss under faults: not given (`--stress DIR`)."
