@@ -106,3 +106,16 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
+  # λ = 0.05 with DR from one-step deviations of visited states (Table 5's DR source) instead of random states:
+  # exact power is the loss after a co-player's one-step deviation under the current policies, and these DR episodes
+  # train the egos on exactly those states, so a team can lower its power by recovering from deviations rather than
+  # by giving up soups. DR differs from the first half on, so the pre-penalty team is not the λ = 0.05 row's.
+  prim_exact_late_lam0.05_devdr:
+    display: PRIM, exact power, late λ ramp, DR from deviations, λ = 0.05
+    method: prim
+    lambda: 0.05
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
+    dr_source: deviation
