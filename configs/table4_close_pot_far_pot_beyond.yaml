@@ -119,3 +119,15 @@ rows:
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
     dr_source: deviation
+  # λ = 0.05 with the ramp at half the rate: λ = 0 for 403,200 steps (30 iterations; four of the λ = 0.05 row's five
+  # teams cook 7 soups by iteration 28), then up over 604,800 (to iteration 75), held for the last 201,600. Measured
+  # on the λ = 0.05 rows: a team gives up cooking when λ·(its exposed chef's power) reaches the task (f = 0.25, seed 1:
+  # power ~4,500 per chef, collapse at λ ≈ 0.024), so the penalty must rise more slowly than the power can fall.
+  prim_exact_slow_lam0.05:
+    display: PRIM, exact power, slow λ ramp from iteration 30, λ = 0.05
+    method: prim
+    lambda: 0.05
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 403_200
+    lambda_ramp_steps: 604_800
