@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tabular import TabularActor, deterministic_game
 
 from prcli.evaluate.engine import deviation_power
 from prcli.evaluate.evaluation import ActorPolicy
 from prcli.exact.power import AGGREGATES, ExactPower
-from prcli.games import MarkovGame, load_game, random_markov_game
+from prcli.games import MarkovGame, load_game
 from prcli.games.actors import Actor, observe
 from prcli.games.overcooked.scripted import one_shared
 from prcli.train.config import load_config
@@ -22,24 +23,6 @@ from prcli.train.methods.prim import ExactPowerReward
 from prcli.train.runs import start_run
 
 ASSETS = Path(__file__).parent / "assets"
-
-
-class TabularActor:
-    """A deterministic policy read from a table state -> action (unseen states: action 0)."""
-
-    def __init__(self, table: dict, n: int) -> None:  # type: ignore[type-arg]
-        self.table, self.n = table, n
-
-    def probs(self, states, obs):  # type: ignore[no-untyped-def]
-        return np.eye(self.n)[[self.table.get(s, 0) for s in states]]
-
-
-def _deterministic_game(seed: int, n_agents: int, horizon: int) -> MarkovGame:
-    rng = np.random.default_rng(seed)
-    g = random_markov_game(rng, n_agents=n_agents, n_states=3, n_actions=3, horizon=horizon, integer_rewards=True)
-    P = np.zeros_like(g.P)
-    np.put_along_axis(P, g.P.argmax(axis=-1)[..., None], 1.0, axis=-1)
-    return MarkovGame("det", g.agents, [g.action_names(i) for i in range(n_agents)], g.states, P, g.R, g.initial, horizon)
 
 
 def _timed_states(game: MarkovGame) -> list[tuple[int, Hashable]]:
@@ -68,7 +51,7 @@ def _greedy(actors: dict[int, Actor], game, states) -> np.ndarray:  # type: igno
 @settings(max_examples=30, deadline=None)
 def test_exact_reward_equals_the_exact_dp_on_small_games(seed: int, n_agents: int, horizon: int, aggregate: str) -> None:
     """At the determinised actions: Definition 1's power of the state; at any ego action: Q(s, a) − min_b Q(s, a/b)."""
-    game = _deterministic_game(seed, n_agents, horizon)
+    game = deterministic_game(seed, n_agents, horizon)
     rng = np.random.default_rng(seed + 1)
     actors: dict[int, Actor] = {
         i: TabularActor({(t, s): int(rng.integers(3)) for t in range(horizon) for s in range(3)}, 3) for i in range(n_agents)

@@ -4,36 +4,18 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tabular import TabularActor, deterministic_game
 
 from prcli.evaluate.evaluation import evaluate
 from prcli.evaluate.rollout import rollout_power
-from prcli.games import MarkovGame, load_game, random_markov_game
+from prcli.games import load_game
 from prcli.games.actors import Actor, FixedActionActor
-
-
-class TabularActor:
-    """A deterministic policy read from a table state -> action (unseen states: action 0)."""
-
-    def __init__(self, table: dict, n: int) -> None:  # type: ignore[type-arg]
-        self.table, self.n = table, n
-
-    def probs(self, states, obs):  # type: ignore[no-untyped-def]
-        return np.eye(self.n)[[self.table.get(s, 0) for s in states]]
-
-
-def _deterministic_game(seed: int, n_agents: int, horizon: int) -> MarkovGame:
-    rng = np.random.default_rng(seed)
-    g = random_markov_game(rng, n_agents=n_agents, n_states=3, n_actions=3, horizon=horizon, integer_rewards=True)
-    P = np.zeros_like(g.P)
-    idx = g.P.argmax(axis=-1)
-    np.put_along_axis(P, idx[..., None], 1.0, axis=-1)
-    return MarkovGame("det", g.agents, [g.action_names(i) for i in range(n_agents)], g.states, P, g.R, g.initial, horizon)
 
 
 @given(st.integers(0, 10_000), st.integers(2, 3), st.integers(1, 4), st.sampled_from(["mean", "max", "sum"]))
 @settings(max_examples=40, deadline=None)
 def test_rollout_ground_truth_equals_exact_dp(seed: int, n_agents: int, horizon: int, aggregate: str) -> None:
-    game = _deterministic_game(seed, n_agents, horizon)
+    game = deterministic_game(seed, n_agents, horizon)
     assert game.deterministic_transitions
     rng = np.random.default_rng(seed + 1)
     actors: dict[int, Actor] = {

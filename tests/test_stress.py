@@ -2,44 +2,26 @@ from __future__ import annotations
 
 import itertools
 import json
-from collections.abc import Hashable, Sequence
+from collections.abc import Hashable
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tabular import TabularActor, deterministic_game
 from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
 from prcli.evaluate.stress import AdversarialFault, RunPolicies, k_step_power, load_fault_models, select_faults, stress_test
-from prcli.games import Game, MarkovGame, load_game, random_markov_game
+from prcli.games import Game, load_game
 from prcli.games.actors import observe
 
 runner = CliRunner()
 ASSETS = Path(__file__).parent / "assets"
 XX = ["--env", "attack_defense", "--policy", "player_0=X", "--policy", "player_1=X"]
-
-
-class TabularActor:
-    """A deterministic policy read from a table state -> action (unseen states: action 0); counts its calls."""
-
-    def __init__(self, table: dict[Hashable, int], n: int) -> None:
-        self.table, self.n, self.calls = table, n, 0
-
-    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
-        self.calls += 1
-        return np.eye(self.n)[[self.table.get(s, 0) for s in states]]
-
-
-def _deterministic_game(seed: int, n_agents: int, horizon: int) -> MarkovGame:
-    rng = np.random.default_rng(seed)
-    g = random_markov_game(rng, n_agents=n_agents, n_states=3, n_actions=3, horizon=horizon, integer_rewards=True)
-    P = np.zeros_like(g.P)
-    np.put_along_axis(P, g.P.argmax(axis=-1)[..., None], 1.0, axis=-1)
-    return MarkovGame("det", g.agents, [g.action_names(i) for i in range(n_agents)], g.states, P, g.R, g.initial, horizon)
 
 
 def _random_actors(game: Game, seed: int) -> dict[int, TabularActor]:
@@ -97,7 +79,7 @@ def test_one_step_adversarial_drop_equals_solve_power(action: str) -> None:
 @given(st.integers(0, 10_000), st.integers(2, 3), st.integers(1, 4))
 @settings(max_examples=25, deadline=None)
 def test_k1_power_equals_exact_power(seed: int, n_agents: int, horizon: int) -> None:
-    game = _deterministic_game(seed, n_agents, horizon)
+    game = deterministic_game(seed, n_agents, horizon)
     actors = _random_actors(game, seed + 1)
     exact = evaluate(game, actors, 0.0, method="exact")  # type: ignore[arg-type]
     assert k_step_power(game, actors, 1).tolist() == pytest.approx([exact.power[a] for a in game.agents], abs=1e-9)  # type: ignore[arg-type]
@@ -105,7 +87,7 @@ def test_k1_power_equals_exact_power(seed: int, n_agents: int, horizon: int) -> 
 
 @pytest.mark.parametrize(("seed", "n_agents", "horizon"), [(0, 2, 3), (1, 3, 3), (2, 2, 4), (3, 3, 2)])
 def test_k_step_power_brute_force_and_monotone(seed: int, n_agents: int, horizon: int) -> None:
-    game = _deterministic_game(seed, n_agents, horizon)
+    game = deterministic_game(seed, n_agents, horizon)
     actors = _random_actors(game, seed + 7)
     ks = list(range(1, horizon + 1))
     powers = [k_step_power(game, actors, k) for k in ks]  # type: ignore[arg-type]
@@ -122,7 +104,7 @@ def test_k_step_power_brute_force_and_monotone(seed: int, n_agents: int, horizon
 
 
 def test_one_batched_forward_per_agent_per_level() -> None:
-    game = _deterministic_game(5, 2, 4)
+    game = deterministic_game(5, 2, 4)
     actors = _random_actors(game, 6)
     faults = select_faults(load_fault_models(), ["adversarial_2", "random_half"])
     res = stress_test(game, [RunPolicies("t", actors)], faults, episodes=64)  # type: ignore[arg-type]
