@@ -171,7 +171,8 @@ def test_the_markdown_puts_the_stochastic_columns_first_and_rounds_as_prcli_tabl
     lo, hi = expected(("cramped_room", "sbpr"))["bracket"]
     assert f"| cramped_room | SBPR | 3 | 25.0 ± 4.1 | {m[0]:.1f} ± {m[1]:.1f} | [{lo:.1f}, {hi:.1f}] |" in md
     assert "| cramped_room | Task-only baseline | 3 |" in md and "| 1 (ref.) |" in md
-    assert "All 6 runs have `eval_stochastic.json` (5 episodes × 16 samples per branch)." in md and "not given (`--stress DIR`)" in md
+    assert "All 6 runs have `eval_stochastic.json` (5 episodes × 16 samples per branch)." in md
+    assert "not given (`--stress DIR`)" in md
 
 
 def test_missing_files_give_dashes_and_the_caption_counts_them(tmp_path: Path) -> None:
@@ -184,7 +185,8 @@ def test_missing_files_give_dashes_and_the_caption_counts_them(tmp_path: Path) -
     atlas = build_atlas(tmp_path)
     assert len(atlas.lacking_stochastic) == 2
     md = to_markdown(atlas)
-    assert "2 of 4 runs lack `eval_stochastic.json` (`prcli eval RUN --stochastic --samples 16 --episodes 5`, as the others)" in md
+    hint = "(`prcli eval RUN --stochastic --samples 16 --episodes 5`, as the others)"
+    assert f"2 of 4 runs lack `eval_stochastic.json` {hint}" in md
     # the baseline row's stochastic cells are over its one seed that has one
     assert "| forced_coordination | Task-only baseline | 2 (1 stoch.) | 10.0 ± 0.0 | 4.0 ± 0.0 | [2.0, 6.0] |" in md
     # no stochastic file at all: dashes; the determinised baseline power is 0, so no determinised ratio

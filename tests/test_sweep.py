@@ -338,6 +338,18 @@ def test_a_run_that_another_live_process_trains_is_not_started_twice(tmp_path: P
     assert inspect_run(load_sweep(cfg).runs[0])[0] == "new"  # a dead pid's running.json is a leftover
 
 
+def _assert_gone(pid: int, timeout_s: float = 30) -> None:
+    """The process ``pid`` has exited within ``timeout_s`` (a sweep's worker after the sweep stopped)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return
+        assert time.monotonic() < deadline, f"worker {pid} outlived the sweep"
+        time.sleep(0.1)
+
+
 def test_sigterm_stops_the_sweep_and_its_workers_leaving_a_resumable_run(tmp_path: Path) -> None:
     import subprocess
 
@@ -357,16 +369,8 @@ def test_sigterm_stops_the_sweep_and_its_workers_leaving_a_resumable_run(tmp_pat
         assert sweep.wait(60) != 0
     finally:
         sweep.kill()
-    deadline = time.monotonic() + 30
-    while True:  # the worker is gone too (an orphan would go on writing into run_dir)
-        try:
-            os.kill(worker, 0)
-        except ProcessLookupError:
-            break
-        assert time.monotonic() < deadline, f"worker {worker} outlived the sweep"
-        time.sleep(0.1)
+    _assert_gone(worker)  # an orphan would go on writing into run_dir
     assert inspect_run(load_sweep(cfg).runs[0])[0] == "interrupted" and not (run_dir / "eval.json").exists()
-
 
 
 def test_sigint_to_the_sweep_alone_stops_a_reused_worker_too(tmp_path: Path) -> None:
@@ -397,12 +401,5 @@ def test_sigint_to_the_sweep_alone_stops_a_reused_worker_too(tmp_path: Path) -> 
         assert sweep.wait(60) != 0
     finally:
         sweep.kill()
-    deadline = time.monotonic() + 30
-    while True:  # the reused worker is gone too
-        try:
-            os.kill(worker, 0)
-        except ProcessLookupError:
-            break
-        assert time.monotonic() < deadline, f"worker {worker} outlived the sweep"
-        time.sleep(0.1)
+    _assert_gone(worker)  # the reused worker too
     assert inspect_run(load_sweep(cfg).runs[1])[0] == "interrupted"

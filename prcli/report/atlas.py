@@ -258,13 +258,13 @@ def _caption(a: Atlas) -> list[str]:
     lams = sorted({r.table.lam for r in a.rows})
     lacking = len(a.lacking_stochastic)
     made = "; ".join(f"{plural(e, 'episode')} × {plural(m, 'sample')} per branch" for e, m in a.stochastic_settings)
-    episodes, samples = a.stochastic_settings[0] if len(a.stochastic_settings) == 1 else (5, 16)
+    hint_episodes, hint_samples = a.stochastic_settings[0] if len(a.stochastic_settings) == 1 else (5, 16)
     stoch = (
         f"All {plural(a.runs, 'run')} have `eval_stochastic.json` ({made})."
         if not lacking
-        else f"{lacking} of {plural(a.runs, 'run')} lack `eval_stochastic.json` (`prcli eval RUN --stochastic --samples {samples} "
-        f"--episodes {episodes}`{', as the others' if made else ''}): a row's stochastic cells are over the seeds that have "
-        "one (Seeds says how many), — where none has."
+        else f"{lacking} of {plural(a.runs, 'run')} lack `eval_stochastic.json` (`prcli eval RUN --stochastic "
+        f"--samples {hint_samples} --episodes {hint_episodes}`{', as the others' if made else ''}): a row's stochastic cells are "
+        "over the seeds that have one (Seeds says how many), — where none has."
     )
     if a.stress_dir is None:
         stress = "Loss under faults: not given (`--stress DIR`)."
