@@ -106,6 +106,8 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
+    # Measured (5 seeds, 2026-12-17, results/REPORT.md "PRIM that sees the power"): task 116 ± 23 (0.94x the baseline's),
+    # team power 2,060 ± 422 determinised (0.54x) and 1,329-1,575 stochastic (0.49-0.54x), objective at λ = 0.25 -283.
   # λ = 0.05 with DR from one-step deviations of visited states (Table 5's DR source) instead of random states:
   # exact power is the loss after a co-player's one-step deviation under the current policies, and these DR episodes
   # train the egos on exactly those states, so a team can lower its power by recovering from deviations rather than
@@ -119,6 +121,7 @@ rows:
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
     dr_source: deviation
+    # Measured (2 seeds): task 120 / 100, team power 2,060 / 2,500: the λ = 0.05 row's frontier. Not extended.
   # λ = 0.05 with the ramp at half the rate: λ = 0 for 403,200 steps (30 iterations; four of the λ = 0.05 row's five
   # teams cook 7 soups by iteration 28), then up over 604,800 (to iteration 75), held for the last 201,600. Measured
   # on the λ = 0.05 rows: a team gives up cooking when λ·(its exposed chef's power) reaches the task (f = 0.25, seed 1:
@@ -131,3 +134,4 @@ rows:
     exact_power_fraction: 0.1
     lambda_ramp_start: 403_200
     lambda_ramp_steps: 604_800
+    # Measured (2 seeds): task 100 / 120, team power 2,480 / 2,200: the λ = 0.05 row's frontier. Not extended.
