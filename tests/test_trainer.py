@@ -280,3 +280,38 @@ def test_deviation_dr_trains_and_starts_episodes_off_policy(tmp_path: Path) -> N
     env = trainer.agents[0].get_env()
     assert env.dr_source == "deviation" and len(env.state_buffer) > 0  # type: ignore[union-attr]
     assert all(adv.get_env().dr_prob == 0.0 for adv in trainer.adversaries.values())  # type: ignore[union-attr]
+
+
+
+def _agent_weights(run: Path, agent: str) -> dict:  # type: ignore[type-arg]
+    from prcli.train.model_files import load_ppo
+    from prcli.train.rundir import RunDir, agent_model_name
+
+    return load_ppo(RunDir(run).model(agent_model_name(agent))).policy.state_dict()
+
+
+def test_init_policies_starts_the_learners_from_another_runs_policies(tmp_path: Path) -> None:
+    """``init_policies``: weights from a (slim, exported) run of the same seed; bad sources named in one line."""
+    import torch
+
+    from prcli.train.model_files import slim_zip_bytes
+
+    source = tmp_path / "source_seed3"
+    start_run(_cfg(method="baseline", seed=3, total_steps=512), source)
+    exported = tmp_path / "exported_seed3" / "models"
+    exported.mkdir(parents=True)
+    for zipped in (source / "models").glob("agent_*.zip"):
+        (exported / zipped.name).write_bytes(slim_zip_bytes(zipped))
+    fresh = AlternatingTrainer(_cfg(method="prim", seed=3), tmp_path / "fresh")
+    warm_cfg = _cfg(method="prim", seed=3, init_policies=str(tmp_path / "exported_seed{seed}"))
+    warm = AlternatingTrainer(warm_cfg, tmp_path / "warm")
+    for i, agent in warm.agents.items():
+        want = _agent_weights(source, warm.game.agents[i])
+        got, untouched = agent.policy.state_dict(), fresh.agents[i].policy.state_dict()
+        assert all(torch.equal(got[k], want[k]) for k in want)
+        assert not all(torch.equal(untouched[k], want[k]) for k in want)
+    assert start_run(warm_cfg, tmp_path / "warm_run")["task_reward"] is not None  # and trains on from there
+    with pytest.raises(PrcliError, match="is not a run directory with models/"):
+        AlternatingTrainer(_cfg(method="prim", init_policies=str(tmp_path / "nowhere")), tmp_path / "bad")
+    with pytest.raises(PrcliError, match="does not fit this run's network"):
+        AlternatingTrainer(_cfg(method="prim", init_policies=str(source), network={"hidden": [8]}), tmp_path / "bad")

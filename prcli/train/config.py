@@ -108,6 +108,12 @@ class TrainConfig(Strict):
         "exact: each gets −λ·power/fraction and the others 0, so the penalty is unbiased for every fraction (more "
         "variance below 1); distilled: the labels of the power network, which predicts the other steps.",
     )
+    init_policies: str | None = Field(
+        None,
+        description="A run directory (full or exported) whose agents' policies (actor and critic weights) the learners "
+        "start from, instead of fresh networks; '{seed}' in it is replaced by this run's seed, so a sweep row can start "
+        "each seed from the same seed of another row. The optimizer starts fresh; the schedules restart. None: fresh.",
+    )
     lambda_ramp_steps: int = Field(
         0,
         ge=0,

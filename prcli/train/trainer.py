@@ -35,7 +35,7 @@ from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles, stateful_part
 from prcli.train.logs import AppendingCSVOutputFormat, merge_event_files, truncate_progress
 from prcli.train.methods import EgoContext, get_method
-from prcli.train.model_files import refuse_slim
+from prcli.train.model_files import load_ppo, refuse_slim
 from prcli.train.networks import policy_kwargs
 from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name
 from prcli.train.shaping import PenaltyRamp, ShapingReward
@@ -103,6 +103,8 @@ class AlternatingTrainer:
             if config.power_value == "task"
         }
         self._build()
+        if config.init_policies is not None:
+            self._init_policies(Path(config.init_policies.format(seed=config.seed)))
 
     # ---- construction ---------------------------------------------------------------------
     def _learners(self) -> list[int]:
@@ -194,6 +196,21 @@ class AlternatingTrainer:
                 )
                 self.adversaries[(i, j)] = self._ppo(adv_env, cfg.adversary_ppo, cfg.seed + 1000 + 10 * i + j)
                 self.adv_actors[(i, j)] = ModelActor(self.adversaries[(i, j)])
+
+    def _init_policies(self, source: Path) -> None:
+        """Start every learner from ``source``'s policy of the same agent (weights only; PrcliError naming the problem)."""
+        if not RunDir(source).models.is_dir():
+            raise PrcliError(f"init_policies: {source} is not a run directory with models/ (train or export one first)")
+        for i in self.learners:
+            path = RunDir(source).model(agent_model_name(self.game.agents[i]))
+            if not path.is_file():
+                raise PrcliError(f"init_policies: {path} is missing (the run must have trained agent {self.game.agents[i]})")
+            try:
+                self.agents[i].policy.load_state_dict(load_ppo(path).policy.state_dict())
+            except (RuntimeError, ValueError) as e:  # another network shape or game
+                lines = [line.strip() for line in str(e).splitlines() if line.strip()]  # torch: a header, then the detail
+                detail = (lines[1] if len(lines) > 1 else lines[0])[:200]
+                raise PrcliError(f"init_policies: {path} does not fit this run's network ({detail})") from None
 
     def open_logs(self) -> None:
         """Give every model its SB3 logger: ``logs/<model>/progress.csv`` (appended to) and TensorBoard events.
