@@ -389,7 +389,11 @@ def test_sigint_to_the_sweep_alone_stops_a_reused_worker_too(tmp_path: Path) -> 
     cfg = write_sweep(tmp_path, overrides=overrides, rows=rows)
     first, second = (r.run_dir for r in load_sweep(cfg).runs)
     main = "import sys; from prcli.cli import main; sys.argv = ['prcli', *sys.argv[1:]]; main()"
-    sweep = subprocess.Popen([sys.executable, "-c", main, "sweep", str(cfg), "--workers", "1"], cwd=ROOT)
+    def default_sigint() -> None:  # as from a terminal: a test run in the background inherits an ignored SIGINT
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    args = [sys.executable, "-c", main, "sweep", str(cfg), "--workers", "1"]
+    sweep = subprocess.Popen(args, cwd=ROOT, preexec_fn=default_sigint)  # noqa: PLW1509 - no threads to race here
     try:
         deadline = time.monotonic() + 120
         while not (second / "models" / "state.json").exists():  # the first run done, the second under way
