@@ -36,3 +36,9 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_steps: 302_400
     init_policies: results/sweeps/table4_close_pot_far_pot_1200k/sbpr__lam0.25__seed{seed}
+  # The control: the same continuation without any power penalty (task only), so that what the penalty does is told
+  # apart from what 604,800 more steps at these schedules do to an SBPR team.
+  baseline_from_sbpr:
+    display: Task-only baseline, from SBPR's teams
+    method: baseline
+    init_policies: results/sweeps/table4_close_pot_far_pot_1200k/sbpr__lam0.25__seed{seed}
