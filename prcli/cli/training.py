@@ -170,7 +170,8 @@ def train_cmd(
         typer.Option(
             "--power-estimator",
             help="PRIM: counterfactual (the paper: one counterfactual step, critic + learned adversary) | exact (the "
-            "ground-truth power of the current determinised policies; no adversary). Default: the config's (counterfactual).",
+            "ground-truth power of the current determinised policies; no adversary) | distilled (a power net trained on "
+            "exact labels of a fraction of the steps). Default: the config's (counterfactual).",
         ),
     ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
