@@ -36,6 +36,16 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_steps: 302_400
     init_policies: results/sweeps/table4_close_pot_far_pot_1200k/sbpr__lam0.25__seed{seed}
+  # λ = 0.1: at λ = 0.05 the penalty (≈ 85 per chef per episode) was half the task and moved the power little; here
+  # it is about the task, as at the λ where the tables' teams gave up cooking.
+  prim_exact_from_sbpr_lam0.1:
+    display: PRIM, exact power on a quarter of the steps, λ ramp, from SBPR's teams, λ = 0.1
+    method: prim
+    lambda: 0.1
+    power_estimator: exact
+    exact_power_fraction: 0.25
+    lambda_ramp_steps: 302_400
+    init_policies: results/sweeps/table4_close_pot_far_pot_1200k/sbpr__lam0.25__seed{seed}
   # The control: the same continuation without any power penalty (task only), so that what the penalty does is told
   # apart from what 604,800 more steps at these schedules do to an SBPR team.
   baseline_from_sbpr:
