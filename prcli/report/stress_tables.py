@@ -68,7 +68,8 @@ def stress_markdown(results: list[tuple[str, dict[str, Any]]], command: str) -> 
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
     ]
-    pairs = iter(power_and_drop(results))
+    pairs = power_and_drop(results)  # in the order of the rows below
+    mean_drops = iter(drop for _, _, _, drop in pairs)
     for label, res in results:
         by_name = {f["name"]: f for f in res["faults"]}
         for ego in res["faults"][0]["egos"]:
@@ -80,10 +81,10 @@ def stress_markdown(results: list[tuple[str, dict[str, Any]]], command: str) -> 
                 row.append(f"{_cell(e['faulted'])} ({e['drop']['mean']:.3g}){worst}")
                 if e.get("power"):
                     powers.append(f"k={by_name[name]['params'].get('k')}: {e['power']['mean']:.4g}")
-            row.append(f"{next(pairs)[3]:.3g}")
+            row.append(f"{next(mean_drops):.3g}")
             row.append(", ".join(powers) or "—")
             lines.append("| " + " | ".join(row) + " |")
-    ranked = [(p, d) for _, _, p, d in power_and_drop(results) if p is not None]
+    ranked = [(p, d) for _, _, p, d in pairs if p is not None]
     rho = spearman([p for p, _ in ranked], [d for _, d in ranked])
     if rho == rho:  # not NaN: at least three pairs, neither series constant
         lines += ["", f"1-step power against mean drop: Spearman ρ = {rho:.2f} over {len(ranked)} (policy, ego) pairs."]

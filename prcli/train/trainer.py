@@ -104,7 +104,7 @@ class AlternatingTrainer:
         }
         self._build()
         if config.init_policies is not None:
-            self._init_policies(Path(config.init_policies.format(seed=config.seed)))
+            self._init_policies(Path(config.init_policies.replace("{seed}", str(config.seed))))
 
     # ---- construction ---------------------------------------------------------------------
     def _learners(self) -> list[int]:
