@@ -389,6 +389,7 @@ def test_sigint_to_the_sweep_alone_stops_a_reused_worker_too(tmp_path: Path) -> 
     cfg = write_sweep(tmp_path, overrides=overrides, rows=rows)
     first, second = (r.run_dir for r in load_sweep(cfg).runs)
     main = "import sys; from prcli.cli import main; sys.argv = ['prcli', *sys.argv[1:]]; main()"
+
     def default_sigint() -> None:  # as from a terminal: a test run in the background inherits an ignored SIGINT
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 

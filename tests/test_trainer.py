@@ -282,7 +282,6 @@ def test_deviation_dr_trains_and_starts_episodes_off_policy(tmp_path: Path) -> N
     assert all(adv.get_env().dr_prob == 0.0 for adv in trainer.adversaries.values())  # type: ignore[union-attr]
 
 
-
 def _agent_weights(run: Path, agent: str) -> dict:  # type: ignore[type-arg]
     from prcli.train.model_files import load_ppo
     from prcli.train.rundir import RunDir, agent_model_name
