@@ -135,3 +135,15 @@ rows:
     lambda_ramp_start: 403_200
     lambda_ramp_steps: 604_800
     # Measured (2 seeds): task 100 / 120, team power 2,480 / 2,200: the λ = 0.05 row's frontier. Not extended.
+  # The f = 0.25 row at λ = 0.075, half-way to λ = 0.1 (where both late-ramp teams stopped cooking): at λ = 0.05 the
+  # 5-seed row met the task target (0.94x) and missed the determinised power target by 0.04x (0.54x), so this measures
+  # where the exact bound's task-power frontier crosses the targets. Same seeds, so up to step 604,800 each run is the
+  # λ = 0.05 f = 0.25 row's own; 2-seed pilot first (`--seeds 0,1`).
+  prim_exact_late_lam0.075_f0.25:
+    display: PRIM, exact power on a quarter of the steps, late λ ramp, λ = 0.075
+    method: prim
+    lambda: 0.075
+    power_estimator: exact
+    exact_power_fraction: 0.25
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
