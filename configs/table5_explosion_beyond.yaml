@@ -40,3 +40,26 @@ rows:
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
+  # The late row with the explosion penalty held out of the training reward for the first quarter (302,400 steps),
+  # then ramped in over the next quarter, so it is full by half-way, as in Table 5's procedure. Why: the late row's
+  # seed 4, and Table 5's baseline seeds 1 and 2, fail before any power penalty. Their training task return is
+  # -1e3 to -1e4 over the first 20-30 iterations (explosions, with the ramped penalty already ~100x a soup from
+  # iteration 1), then 0 for good: they learn to keep away from the pots before they learn to cook. Without the
+  # penalty every Close-Pot-Far-Pot baseline cooks 1-3 soups by iteration 22 (training return 23-59), and teams that
+  # cook rarely mix: Close-Pot-Far-Pot's teams in the Explosion kitchen have the same power as in their own.
+  # 2-seed pilot on the failing seeds first (`--seeds 1,4`).
+  prim_exact_late_penalty_late:
+    display: PRIM, exact power, late λ ramp, explosion penalty from a quarter
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.1
+    lambda_ramp_start: 604_800
+    lambda_ramp_steps: 302_400
+    penalty_ramp_start: 302_400
+    penalty_ramp_steps: 302_400
+  # The same curriculum on the task-only baseline: does it make Table 5's baseline seeds 1 and 2 cook? (`--seeds 1,2`)
+  baseline_penalty_late:
+    display: Task-only baseline, explosion penalty from a quarter
+    method: baseline
+    penalty_ramp_start: 302_400
+    penalty_ramp_steps: 302_400

@@ -617,6 +617,32 @@ def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only
     assert trained == [0.0, -50000.0, -100000.0]  # w = 0/4, 2/4, then 4/4 (2 envs per vector step)
     with pytest.raises(PrcliError, match="no explosion penalty"):
         PenaltyRamp(load_game("close_pot_far_pot"), 10)
+    # held at 0 for `start` steps, then the ramp; with no ramp the full penalty at once
+    delayed = PenaltyRamp(game, ramp_steps=4, start=4)
+    weights = []
+    for _ in range(5):
+        weights.append(delayed.current_weight())
+        delayed.steps += 2
+    assert weights == [0.0, 0.0, 0.0, 0.5, 1.0]
+    step = PenaltyRamp(game, ramp_steps=0, start=3)
+    assert step.current_weight() == 0.0
+    step.steps = 3
+    assert step.current_weight() == 1.0
+
+
+def test_penalty_ramp_start_reaches_the_trainer_through_the_config(tmp_path: Path) -> None:
+    from prcli.train.config import TrainConfig
+    from prcli.train.shaping import PenaltyRamp
+    from prcli.train.trainer import AlternatingTrainer
+
+    cfg = TrainConfig.model_validate(
+        {"env": "explosion", "method": "baseline", "total_steps": 210, "agent_phase_steps": 210, "n_envs": 2,
+         "penalty_ramp_start": 1_000, "threads": 1, "ppo": {"n_steps": 105, "batch_size": 105}}
+    )
+    trainer = AlternatingTrainer(cfg, tmp_path / "run")
+    hooks = [trainer._ego_hooks(ego, {}, lambda states: np.zeros(len(states)))[1] for ego in (0, 1)]
+    ramps = [h for hook in hooks for h in getattr(hook, "hooks", [hook]) if isinstance(h, PenaltyRamp)]
+    assert len(ramps) == 2 and all(r.start == 1_000 and r.current_weight() == 0.0 for r in ramps)
 
 
 def test_time_feature_adds_one_time_left_layer_and_keeps_the_rest() -> None:

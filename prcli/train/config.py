@@ -145,6 +145,13 @@ class TrainConfig(Strict):
         description="Kitchens with an explosion penalty: env steps per agent over which the penalty in the training "
         "reward rises linearly from 0 to full (0: full from the start). Training-only; evaluations use the full penalty.",
     )
+    penalty_ramp_start: int = Field(
+        0,
+        ge=0,
+        description="Kitchens with an explosion penalty: env steps per agent with no penalty in the training reward "
+        "before the penalty ramp (or, without one, the full penalty) begins, so the team learns to cook first. "
+        "Training-only; evaluations use the full penalty.",
+    )
     time_budget_s: float | None = Field(
         None, gt=0, description="Stop after the iteration that exceeds this training wall time (s), then evaluate."
     )

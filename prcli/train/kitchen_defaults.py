@@ -24,6 +24,7 @@ STEP_KEYS = (
     "agent_phase_steps",
     "shaping_anneal_steps",
     "penalty_ramp_steps",
+    "penalty_ramp_start",
     "lambda_ramp_steps",
     "lambda_ramp_start",
 )

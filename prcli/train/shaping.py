@@ -66,21 +66,28 @@ class PenaltyRamp:
 
     A random team mixes ingredients often, so from the start a penalty of -1e5 against soups of 20 buries
     the soup signal (pilots ``explosion_r1``/``r2``: the chefs keep exploding, or stop cooking at all).
+    ``w`` is 0 for the first ``start`` steps, then rises linearly to 1 over ``ramp_steps`` (0: a step).
     The hook adds ``(w(t) - 1) · P · explosions`` to the task reward, i.e. takes back the part of the
-    penalty not yet phased in; after ``ramp_steps`` it adds nothing. Task rewards, ``info["task_reward"]``
+    penalty not yet phased in; once ``w`` is 1 it adds nothing. Task rewards, ``info["task_reward"]``
     and every evaluation keep the full penalty.
     """
 
-    def __init__(self, game: Game, ramp_steps: int) -> None:
+    def __init__(self, game: Game, ramp_steps: int, *, start: int = 0) -> None:
         penalty = float(game.explosion_penalty)
         if penalty == 0.0:
-            raise PrcliError(f"game {game.name!r} has no explosion penalty to ramp; set penalty_ramp_steps: 0")
-        self.game, self.penalty, self.ramp_steps = game, penalty, max(1, ramp_steps)
+            raise PrcliError(
+                f"game {game.name!r} has no explosion penalty to ramp; set penalty_ramp_steps: 0 and penalty_ramp_start: 0"
+            )
+        self.game, self.penalty, self.ramp_steps, self.start = game, penalty, ramp_steps, start
         self.steps = 0
 
     def current_weight(self) -> float:
         """The fraction of the penalty in the training reward at the current step count."""
-        return min(1.0, self.steps / self.ramp_steps)
+        if self.steps < self.start:
+            return 0.0
+        if self.ramp_steps == 0:
+            return 1.0
+        return min(1.0, (self.steps - self.start) / self.ramp_steps)
 
     def intrinsic(
         self,

@@ -149,8 +149,8 @@ class AlternatingTrainer:
         rewards = [] if method_reward is None else [method_reward]
         if cfg.shaping > 0:
             rewards.append(ShapingReward(game, cfg.shaping, cfg.shaping_anneal_steps))
-        if cfg.penalty_ramp_steps > 0:
-            rewards.append(PenaltyRamp(game, cfg.penalty_ramp_steps))
+        if cfg.penalty_ramp_steps > 0 or cfg.penalty_ramp_start > 0:
+            rewards.append(PenaltyRamp(game, cfg.penalty_ramp_steps, start=cfg.penalty_ramp_start))
         return action_hook, combine(rewards)
 
     def _build(self) -> None:
