@@ -5,6 +5,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from prcli.cli import app
@@ -34,6 +35,18 @@ def test_games_and_check() -> None:
     assert runner.invoke(app, ["games"]).exit_code == 0
     result = runner.invoke(app, ["check", "coin_division"])
     assert result.exit_code == 0, result.output
+
+
+def test_train_init_policies_starts_from_another_run(tmp_path: Path) -> None:
+    tiny = ["--config", str(ASSETS / "tiny.yaml"), "--no-progress"]
+    source = tmp_path / "source"
+    assert runner.invoke(app, ["train", *tiny, "--method", "baseline", "--out", str(source)]).exit_code == 0
+    warm = tmp_path / "warm"
+    result = runner.invoke(app, ["train", *tiny, "--method", "prim", "--init-policies", str(source), "--out", str(warm)])
+    assert result.exit_code == 0, result.output
+    assert yaml.safe_load((warm / "config.yaml").read_text())["init_policies"] == str(source)
+    resumed = runner.invoke(app, ["train", "--resume", str(warm), "--init-policies", str(source)])
+    assert resumed.exit_code == 2 and "drop the other options" in resumed.stderr
 
 
 @pytest.mark.parametrize(
@@ -159,6 +172,7 @@ def test_eval_fixed_policies_equals_solve() -> None:
         (["train", "--method", "sbpr", "--no-value-function"], "applies to PRIM only"),
         (["train", "--config", "missing.yaml"], "config file 'missing.yaml' does not exist"),
         (["train", "--resume", "no/such/run"], "run directory 'no/such/run' does not exist"),
+        (["train", "--env", "attack_defense", "--init-policies", "no/such/run"], "is not a run directory with models/"),
         (["eval", "no/such/run"], "run directory 'no/such/run' does not exist"),
         (["eval", "--env", "attack_defense", "--policy", "player_0=Q"], "unknown action for player_0 'Q'"),
         (["eval", "--env", "attack_defense", "--policy", "player_0"], "--policy expects AGENT=ACTION"),

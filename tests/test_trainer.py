@@ -314,3 +314,10 @@ def test_init_policies_starts_the_learners_from_another_runs_policies(tmp_path: 
         AlternatingTrainer(_cfg(method="prim", init_policies=str(tmp_path / "nowhere")), tmp_path / "bad")
     with pytest.raises(PrcliError, match="does not fit this run's network"):
         AlternatingTrainer(_cfg(method="prim", init_policies=str(source), network={"hidden": [8]}), tmp_path / "bad")
+    partial = tmp_path / "partial" / "models"
+    partial.mkdir(parents=True)
+    first = sorted(exported.glob("agent_*.zip"))[0]
+    (partial / first.name).write_bytes(first.read_bytes())  # one agent's policy only
+    with pytest.raises(PrcliError, match="is missing \\(the run must have trained agent"):
+        AlternatingTrainer(_cfg(method="prim", init_policies=str(tmp_path / "partial")), tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()

@@ -86,6 +86,7 @@ OPTION_KEYS = {
     "--no-value-function": "ablation.no_value_function",
     "--adversary-action": "ablation.fixed_adversary_action",
     "--power-estimator": "power_estimator",
+    "--init-policies": "init_policies",
 }
 
 
@@ -174,6 +175,15 @@ def train_cmd(
             "exact labels of a fraction of the steps). Default: the config's (counterfactual).",
         ),
     ] = None,
+    init_policies: Annotated[
+        str | None,
+        typer.Option(
+            "--init-policies",
+            help="Start every learner from this run's policy of the same agent (actor and critic weights; a full or "
+            "exported run directory; {seed} becomes the seed). Optimizer and schedules start fresh. Default: the "
+            "config's (none: random weights).",
+        ),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM.
@@ -190,7 +200,7 @@ def train_cmd(
         if resume is not None:
             given = [
                 env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function,
-                adversary_action, power_estimator,
+                adversary_action, power_estimator, init_policies,
             ]  # fmt: skip
             if any(v is not None for v in given):
                 raise PrcliError("--resume continues a run with its saved config; drop the other options")
@@ -204,7 +214,7 @@ def train_cmd(
                 "--env": env, "--method": method, "--lambda": lam, "--seed": seed, "--steps": steps,
                 "--no-adversary": no_adversary, "--no-adversary-norm": no_adversary_norm,
                 "--no-value-function": no_value_function, "--adversary-action": adversary_action,
-                "--power-estimator": power_estimator,
+                "--power-estimator": power_estimator, "--init-policies": init_policies,
             }  # fmt: skip
             cfg, config, run_dir = _new_run(options, config, out)
             try:
