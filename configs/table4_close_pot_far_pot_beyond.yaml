@@ -149,5 +149,5 @@ rows:
     lambda_ramp_steps: 302_400
     # Measured (2 seeds, 2026-12-18, results/REPORT.md "PRIM that sees the power"): both teams cook 7 soups at team
     # power 5-7k up to iteration 52, stop cooking at iteration 56 (λ ≈ 0.037, where λ·power ≈ the task) and never
-    # come back: final task 0 / 20 determinised, 20 / 12 stochastic. Between λ = 0.05 and 0.075 the task falls off a
+    # come back: final task 0 / 20 determinised, 4 / 16 stochastic. Between λ = 0.05 and 0.075 the task falls off a
     # cliff, as at λ = 0.1. Not extended.

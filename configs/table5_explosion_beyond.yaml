@@ -57,9 +57,16 @@ rows:
     lambda_ramp_steps: 302_400
     penalty_ramp_start: 302_400
     penalty_ramp_steps: 302_400
+    # Measured (5 seeds, 2026-12-18, results/REPORT.md "PRIM that sees the power"): every seed cooks (first at
+    # iterations 8-20; seeds 1 and 4 now too), task 128 ± 24 (issue 20's target: at least 97), team power 5,016 ± 2,228
+    # determinised, at most 3,689 per chef stochastic on every seed (target: at most 1e4). The explosions stop by
+    # iteration 8-22 with no penalty in the reward (a mixed pot spoils the soup anyway).
   # The same curriculum on the task-only baseline: does it make Table 5's baseline seeds 1 and 2 cook? (`--seeds 1,2`)
   baseline_penalty_late:
     display: Task-only baseline, explosion penalty from a quarter
     method: baseline
     penalty_ramp_start: 302_400
     penalty_ramp_steps: 302_400
+    # Measured (5 seeds): it does. Task 128 ± 24 (Table 5's baseline: 68 ± 59), team power 5,884 ± 1,906 determinised,
+    # at most 4,934 per chef stochastic (Table 5's baseline seed 2, which never stopped exploding: 5e5-7e5). Up to
+    # step 604,800 each run is the PRIM row's of the same seed (λ = 0 there): all 5 match it evaluation for evaluation.
