@@ -15,6 +15,8 @@
 # Stochastic ground truth (the greedy chefs of these shared rooms often deadlock at 0: the pilot's determinised
 # task was 0 on 3 of 4 layouts) in the worker, with fewer episodes and rollouts than the tables' (5 x 16): its
 # cost grows with horizon^2.
+# Measured cost (2026-12-18, cramped_room seed 0, two runs at once): 26.5 min (baseline) and 33.9 min (SBPR) of training,
+# then 10-19 min of stochastic evaluation in the worker; so the 30 runs take about 12 h with two workers.
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --dry-run
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --workers 2 --export-dir ../main/results/sweeps/atlas --git-commit
