@@ -640,7 +640,7 @@ def test_penalty_ramp_start_reaches_the_trainer_through_the_config(tmp_path: Pat
          "penalty_ramp_start": 1_000, "threads": 1, "ppo": {"n_steps": 105, "batch_size": 105}}
     )
     trainer = AlternatingTrainer(cfg, tmp_path / "run")
-    hooks = [trainer._ego_hooks(ego, {}, lambda states: np.zeros(len(states)))[1] for ego in (0, 1)]
+    hooks = [agent.get_env().reward_hook for agent in trainer.agents.values()]  # what each ego's env was built with
     ramps = [h for hook in hooks for h in getattr(hook, "hooks", [hook]) if isinstance(h, PenaltyRamp)]
     assert len(ramps) == 2 and all(r.start == 1_000 and r.current_weight() == 0.0 for r in ramps)
 

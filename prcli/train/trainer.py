@@ -199,10 +199,11 @@ class AlternatingTrainer:
 
     def _init_policies(self, source: Path) -> None:
         """Start every learner from ``source``'s policy of the same agent (weights only; PrcliError naming the problem)."""
-        if not RunDir(source).models.is_dir():
+        run = RunDir(source)
+        if not run.models.is_dir():
             raise PrcliError(f"init_policies: {source} is not a run directory with models/ (train or export one first)")
         for i in self.learners:
-            path = RunDir(source).model(agent_model_name(self.game.agents[i]))
+            path = run.model(agent_model_name(self.game.agents[i]))
             if not path.is_file():
                 raise PrcliError(f"init_policies: {path} is missing (the run must have trained agent {self.game.agents[i]})")
             try:
