@@ -64,8 +64,8 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
     ax.set_xlabel("team power (Σ over the agents)", fontsize=8)
     ax.set_ylabel("task reward", fontsize=8)
     for get, put in ((ax.get_xlim, ax.set_xlim), (ax.get_ylim, ax.set_ylim)):
-        top = max(get()[1], 1.0)
-        put(-0.04 * top, top)  # from just below 0: a deadlocked team's (0, 0) stays in sight
+        top = max(get()[1], 1.0)  # the autoscaled top: at or above the largest marker
+        put(-0.04 * top, 1.06 * top)  # from just below 0 (a deadlocked team's (0, 0) stays in sight); the top marker whole
     ax.grid(alpha=0.3)
     ax.tick_params(labelsize=7)
 
