@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.experiments.sweep import KILLED, SweepReport, _job, inspect_run, run_sweep
+from prcli.experiments.sweep import KILLED, SweepReport, _job, inspect_run, run_progress, run_sweep
 from prcli.experiments.sweep_spec import load_sweep
 
 runner = CliRunner()
@@ -286,6 +286,25 @@ def test_dry_run_lists_runs_and_trains_nothing(tmp_path: Path) -> None:
     assert result.output.count(": new") == 4 and not (tmp_path / "runs").exists()
 
 
+def test_dry_run_says_how_far_each_run_has_got(tmp_path: Path) -> None:
+    path = write_sweep(tmp_path, evaluate_stochastic={"episodes": 2, "samples": 4})
+    sweep = load_sweep(path)
+    stopped, trained = sweep.runs[0], sweep.runs[1]
+    for run in (stopped, trained):
+        (run.run_dir / "models").mkdir(parents=True)
+        (run.run_dir / "config.yaml").write_text(run.config.to_yaml())
+    (stopped.run_dir / "models" / "state.json").write_text(json.dumps({"iteration": 3, "iterations": 8}))
+    (trained.run_dir / "eval.json").write_text("{}")
+    assert run_progress(stopped, sweep.stochastic_eval) == "checkpoint at iteration 3 of 8"
+    assert run_progress(trained, sweep.stochastic_eval) == "trained; its stochastic evaluation is still to do"
+    assert run_progress(trained, None) == "trained" and run_progress(sweep.runs[2], None) == ""
+    result = runner.invoke(app, ["sweep", str(path), "--dry-run"])
+    assert result.exit_code == 0, result.output
+    assert f"{stopped.run_dir}: interrupted (checkpoint at iteration 3 of 8)" in result.output
+    assert f"{trained.run_dir}: finished (trained; its stochastic evaluation is still to do)" in result.output
+    assert result.output.count(": new\n") == 2
+
+
 def test_rows_option_trains_only_those_rows_and_keeps_the_index(tmp_path: Path) -> None:
     path = write_sweep(tmp_path)
     listed = runner.invoke(app, ["sweep", str(path), "--rows", "prim", "--dry-run"])
@@ -293,6 +312,7 @@ def test_rows_option_trains_only_those_rows_and_keeps_the_index(tmp_path: Path) 
     assert listed.output.count(": new") == 2 and "baseline__" not in listed.output
     result = runner.invoke(app, ["sweep", str(path), "--rows", "prim", "--workers", "1"])
     assert result.exit_code == 0, result.output
+    assert result.output.count("▶ prim__lam0.5__seed") == 2  # a line as each run starts (a background sweep's log)
     runs = tmp_path / "runs"
     assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["prim__lam0.5__seed0", "prim__lam0.5__seed1"]
     index = json.loads((runs / "sweep.json").read_text())

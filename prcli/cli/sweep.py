@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shlex
 import sys
+import time
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
@@ -30,6 +31,7 @@ class SweepDisplay:
     def __init__(self, sweep: Sweep, console: Console) -> None:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+        self.stochastic_eval = sweep.stochastic_eval
         self.counts: Counter[str] = Counter()
         self.progress = Progress(
             TextColumn("[bold]{task.description}"),
@@ -52,6 +54,7 @@ class SweepDisplay:
         out = event.outcome
         if event.kind == "started":
             self.counts["running"] += 1
+            self._started(event)
         else:
             if event.kind != "skipped":
                 self.counts["running"] -= 1
@@ -63,6 +66,14 @@ class SweepDisplay:
         status_text = f"done {c['done']} · running {c['running']} · failed {c['failed']} · skipped {c['skipped']}"
         status_text += f" · committed {c['committed']}" if c["committed"] else ""
         self.progress.update(self.task, completed=c["done"] + c["failed"] + c["skipped"] + c["committed"], status=status_text)
+
+    def _started(self, event: SweepEvent) -> None:
+        """One line as a run starts (a background sweep's log shows what runs, and where each resumes)."""
+        from prcli.experiments.sweep import run_progress
+
+        progress = run_progress(event.run, self.stochastic_eval)
+        line = f"▶ {event.run.label}: started {time.strftime('%H:%M:%S')}" + (f" ({progress})" if progress else "")
+        self.progress.console.print(line, highlight=False)
 
     def _print(self, label: str, out: RunOutcome) -> None:
         say = self.progress.console.print
@@ -137,7 +148,7 @@ def sweep_cmd(
     With --export-dir, runs already exported there are skipped ("committed"), so a fresh clone goes on
     where the sweep stopped. Exit code 1 when any run failed, 2 on bad input (nothing trained).
     """
-    from prcli.experiments.sweep import plan_sweep, run_sweep
+    from prcli.experiments.sweep import plan_sweep, run_progress, run_sweep
     from prcli.experiments.sweep_spec import load_sweep
 
     sweep = load_sweep(config, runs_dir=runs_dir, export_dir=export_dir)
@@ -149,7 +160,8 @@ def sweep_cmd(
         plan, _ = plan_sweep(sweep, git_commit=git_commit)
         for run, state, _message in plan:
             where = sweep.exported(run) if state == "committed" else run.run_dir
-            console.print(f"{where}: {state}", highlight=False)
+            progress = run_progress(run, sweep.stochastic_eval) if state in ("interrupted", "busy", "finished") else ""
+            console.print(f"{where}: {state}" + (f" ({progress})" if progress else ""), highlight=False)
         return
     from prcli.errors import sigterm_interrupts
 

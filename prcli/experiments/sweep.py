@@ -34,7 +34,7 @@ from prcli.experiments.sweep_spec import RunSpec, Sweep, config_diff
 from prcli.experiments.sweep_worker import FAILED, RUNNING, Job, execute, record_failure
 from prcli.io import atomic_write_json
 from prcli.train.config import load_config
-from prcli.train.rundir import RunDir, stochastic_eval_matches
+from prcli.train.rundir import RunDir, checkpoint_progress, stochastic_eval_matches
 
 BACKENDS = ("local", "ray")
 ROW_FILE, SWEEP_FILE = "sweep_row.json", "sweep.json"
@@ -145,6 +145,19 @@ def inspect_run(run: RunSpec) -> tuple[RunState, str]:
             "move it away or choose another --runs-dir"
         )
     return ("finished" if finished else "interrupted"), ""
+
+
+def run_progress(run: RunSpec, stochastic_eval: tuple[int, int] | None) -> str:
+    """How far a run that is not committed has got, in words ("" for a new one): for the dry run and the log."""
+    d = run.run_dir
+    if RunDir(d).is_finished:
+        if stochastic_eval is not None and not stochastic_eval_matches(d, *stochastic_eval):
+            return "trained; its stochastic evaluation is still to do"
+        return "trained"
+    at = checkpoint_progress(d)
+    if at is None:
+        return ""
+    return f"checkpoint at iteration {at[0]} of {at[1]}"
 
 
 def _saved_elapsed(run_dir: Path) -> float | None:

@@ -195,6 +195,20 @@ def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[T
     return cfg, game, actors
 
 
+def checkpoint_progress(run_dir: Path) -> tuple[int, int] | None:
+    """``(iteration, iterations)`` of the run's last checkpoint (``models/state.json``), or None without one."""
+    import json
+
+    layout = RunDir(run_dir)
+    for models in (layout.models, layout.models_old):  # models.old: killed between save_checkpoint's two renames
+        try:
+            state = json.loads(layout.state(models).read_text())
+            return int(state["iteration"]), int(state["iterations"])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    return None
+
+
 def stochastic_eval_matches(run_dir: Path, episodes: int, samples: int) -> bool:
     """Whether the run's ``eval_stochastic.json`` exists and was made with these episodes and samples."""
     import json
