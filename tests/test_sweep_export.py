@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import threading
@@ -352,6 +353,8 @@ def test_evaluate_stochastic_writes_what_prcli_eval_does_and_the_export_carries_
     args = ["sweep", str(cfg), "--export-dir", str(clone["export"]), "--git-commit"]
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
+    for label in LABELS:  # the log says what this sweep did: the evaluation, with its own time
+        assert re.search(rf"✓ {label}: trained earlier in [0-9.]+ s, stochastic evaluation in [0-9.]+ s", result.output)
     for label in LABELS:
         run, exported = clone["root"] / "runs" / label, clone["export"] / label / "eval_stochastic.json"
         written = (run / "eval_stochastic.json").read_bytes()

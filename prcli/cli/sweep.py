@@ -79,9 +79,13 @@ class SweepDisplay:
         say = self.progress.console.print
         if out.status == "failed":
             say(f"[red]✗[/] {label}: {out.detail}", highlight=False)
-        elif out.status not in ("skipped", "committed") or out.note:
+        elif out.status not in ("skipped", "committed") or out.note or out.eval_s is not None:
             took = f" in {out.elapsed_s:.1f} s" if out.elapsed_s is not None and out.status != "committed" else ""
-            say(f"[green]✓[/] {label}: {out.status}{took}" + (f"; {out.note}" if out.note else ""), highlight=False)
+            what = f"{out.status}{took}"
+            if out.eval_s is not None:  # the worker wrote its stochastic evaluation too
+                done = "trained earlier" if out.status == "skipped" else out.status
+                what = f"{done}{took}, stochastic evaluation in {out.eval_s:.1f} s"
+            say(f"[green]✓[/] {label}: {what}" + (f"; {out.note}" if out.note else ""), highlight=False)
         if out.warning:
             say(f"[yellow]warning:[/] {label}: {out.warning}", highlight=False)
 

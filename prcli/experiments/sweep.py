@@ -60,6 +60,7 @@ class RunOutcome:
     status: Status
     detail: str = ""
     elapsed_s: float | None = None
+    eval_s: float | None = None  # the stochastic evaluation's wall time, when this sweep wrote it
     worker: dict[str, Any] | None = None
     note: str = ""
     warning: str = ""
@@ -174,7 +175,7 @@ def _outcome(run: RunSpec, result: dict[str, Any]) -> RunOutcome:
     if status == "failed":
         return RunOutcome(run, "failed", result.get("error", "unknown error"))
     how: Status = "skipped" if status == "reused" else status
-    return RunOutcome(run, how, elapsed_s=result.get("elapsed_s"), worker=result.get("worker"))
+    return RunOutcome(run, how, elapsed_s=result.get("elapsed_s"), eval_s=result.get("eval_s"), worker=result.get("worker"))
 
 
 def _killed(run: RunSpec, why: str = KILLED) -> RunOutcome:

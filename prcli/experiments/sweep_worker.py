@@ -54,7 +54,9 @@ def execute(job: Job) -> dict[str, Any]:
 
     With ``job.stochastic_eval`` the run's ``eval_stochastic.json`` follows (unless it is there with the same
     episodes and samples). Returns ``{"status": "trained" | "resumed" | "reused" | "failed", "error": ...,
-    "elapsed_s": ..., "worker": ...}`` (``worker``: :func:`prcli.experiments.provenance.worker_info`).
+    "elapsed_s": ..., "eval_s": ..., "worker": ...}`` (``elapsed_s``: the run's training time, however long ago;
+    ``eval_s``: the stochastic evaluation's, None unless this job wrote it; ``worker``:
+    :func:`prcli.experiments.provenance.worker_info`).
     """
     _prepare(job)
     import torch
@@ -64,6 +66,7 @@ def execute(job: Job) -> dict[str, Any]:
     torch.set_num_threads(job.threads)
     run_dir = Path(job.run_dir)
     started = time.time()
+    eval_s: float | None = None  # the stochastic evaluation's wall time, when this job wrote it
     atomic_write_json(run_dir / RUNNING, {"pid": os.getpid(), "host": socket.gethostname(), "started": started})
     try:
         final, how = run_or_reuse(TrainConfig.model_validate(job.config), run_dir, progress=False)
@@ -72,7 +75,9 @@ def execute(job: Job) -> dict[str, Any]:
 
             episodes, samples = job.stochastic_eval
             if not stochastic_eval_matches(run_dir, episodes, samples):
+                t0 = time.time()
                 write_stochastic_eval(run_dir, episodes=episodes, samples=samples)
+                eval_s = time.time() - t0
     except Exception as e:  # noqa: BLE001 - one failing run must not stop the sweep; it is recorded in failed.json
         message = str(e) if isinstance(e, PrcliError) else f"{type(e).__name__}: {e}"
         record_failure(run_dir, message, traceback.format_exc())
@@ -80,4 +85,5 @@ def execute(job: Job) -> dict[str, Any]:
     finally:
         (run_dir / RUNNING).unlink(missing_ok=True)
     (run_dir / FAILED).unlink(missing_ok=True)
-    return {"status": how, "elapsed_s": final.get("training", {}).get("elapsed_s"), "worker": worker_info(job.threads, started)}
+    elapsed = final.get("training", {}).get("elapsed_s")
+    return {"status": how, "elapsed_s": elapsed, "eval_s": eval_s, "worker": worker_info(job.threads, started)}
