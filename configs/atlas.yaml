@@ -17,6 +17,8 @@
 # cost grows with horizon^2.
 # Measured cost (2026-12-18, cramped_room seed 0, two runs at once): 26.5 min (baseline) and 33.9 min (SBPR) of training,
 # then 10-19 min of stochastic evaluation in the worker; so the 30 runs take about 12 h with two workers.
+# Seed 0 of every layout (2026-12-18, seventh session): 29-41 min of training, 10-28 min of evaluation (about 13-14 h
+# for the 30). counter_circuit_o_1order's baseline and forced_coordination's SBPR never cooked on seed 0.
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --dry-run
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --workers 2 --export-dir ../main/results/sweeps/atlas --git-commit
