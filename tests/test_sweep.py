@@ -297,7 +297,7 @@ def test_dry_run_says_how_far_each_run_has_got(tmp_path: Path) -> None:
     (trained.run_dir / "eval.json").write_text("{}")
     assert run_progress(stopped, sweep.stochastic_eval) == "checkpoint at iteration 3 of 8"
     assert run_progress(trained, sweep.stochastic_eval) == "trained; its stochastic evaluation is still to do"
-    assert run_progress(trained, None) == "trained" and run_progress(sweep.runs[2], None) == ""
+    assert run_progress(trained, None) == "" and run_progress(sweep.runs[2], None) == ""  # nothing left; new
     result = runner.invoke(app, ["sweep", str(path), "--dry-run"])
     assert result.exit_code == 0, result.output
     assert f"{stopped.run_dir}: interrupted (checkpoint at iteration 3 of 8)" in result.output

@@ -149,12 +149,12 @@ def inspect_run(run: RunSpec) -> tuple[RunState, str]:
 
 
 def run_progress(run: RunSpec, stochastic_eval: tuple[int, int] | None) -> str:
-    """How far a run that is not committed has got, in words ("" for a new one): for the dry run and the log."""
+    """How far a run that is not committed has got, in words ("" for a new one or one with nothing left to do)."""
     d = run.run_dir
     if RunDir(d).is_finished:
         if stochastic_eval is not None and not stochastic_eval_matches(d, *stochastic_eval):
             return "trained; its stochastic evaluation is still to do"
-        return "trained"
+        return ""
     at = checkpoint_progress(d)
     if at is None:
         return ""
