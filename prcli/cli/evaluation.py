@@ -110,7 +110,7 @@ def eval_cmd(
 def _warn_unfinished(run_dir: Path) -> None:
     """An unfinished run is evaluated at its last checkpoint, and nothing is written into it (it would go stale)."""
     from prcli.cli.common import err_console
-    from prcli.train.runs import checkpoint_progress
+    from prcli.train.rundir import checkpoint_progress
 
     progress = checkpoint_progress(run_dir)
     at = f"iteration {progress[0]}/{progress[1]}" if progress is not None else "an unknown iteration"

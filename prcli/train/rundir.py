@@ -196,17 +196,19 @@ def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[T
 
 
 def checkpoint_progress(run_dir: Path) -> tuple[int, int] | None:
-    """``(iteration, iterations)`` of the run's last checkpoint (``models/state.json``), or None without one."""
+    """(iterations done, iterations in all) of the run's last checkpoint; None without a readable one.
+
+    The checkpoint a resume would load: ``models/``, or ``models.old`` when killed between the two renames.
+    """
     import json
 
     layout = RunDir(run_dir)
-    for models in (layout.models, layout.models_old):  # models.old: killed between save_checkpoint's two renames
-        try:
-            state = json.loads(layout.state(models).read_text())
-            return int(state["iteration"]), int(state["iterations"])
-        except (OSError, ValueError, KeyError, TypeError):
-            continue
-    return None
+    state_file = layout.state() if layout.models.is_dir() else layout.state(layout.models_old)
+    try:
+        state = json.loads(state_file.read_text())
+        return int(state["iteration"]), int(state["iterations"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
 
 
 def stochastic_eval_matches(run_dir: Path, episodes: int, samples: int) -> bool:

@@ -11,7 +11,7 @@ from prcli.errors import PrcliError
 from prcli.io import atomic_write_text
 from prcli.train.config import TrainConfig, load_config
 from prcli.train.logs import truncate_metrics
-from prcli.train.rundir import RunDir, load_run_config
+from prcli.train.rundir import RunDir, checkpoint_progress, load_run_config
 from prcli.train.trainer import AlternatingTrainer
 
 
@@ -67,17 +67,6 @@ def _remove_unstarted(run_dir: Path, existed: bool) -> None:
         path.unlink(missing_ok=True)
     for folder in (layout.path / "logs", layout.models_tmp):
         shutil.rmtree(folder, ignore_errors=True)
-
-
-def checkpoint_progress(run_dir: Path) -> tuple[int, int] | None:
-    """(iterations done, iterations in all) of the run's last checkpoint; None without a readable one."""
-    layout = RunDir(run_dir)
-    state_file = layout.state() if layout.models.is_dir() else layout.state(layout.models_old)
-    try:
-        state = json.loads(state_file.read_text())
-        return int(state["iteration"]), int(state["iterations"])
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
 
 
 def interruption_note(run_dir: Path) -> str:
