@@ -77,11 +77,17 @@ rows:
     display: "forced_coordination: SBPR"
     method: sbpr
     env: overcooked:forced_coordination
+  # counter_circuit_o_1order: the shaping anneals over the whole run, not its first fifth. With the other layouts'
+  # 921,600 its baseline never cooked in 4.6M steps (seed 0, training task return <= 1.5 throughout; moved to
+  # results/pilots/atlas_counter_circuit_shaping921k). The overcooked package's authors annealed this layout's
+  # shaping over 5e6 of about 7.8e6 self-play steps (Carroll et al. 2019, Appendix Table 3).
   counter_circuit_o_1order.baseline:
     display: "counter_circuit_o_1order: Task-only baseline"
     method: baseline
     env: overcooked:counter_circuit_o_1order
+    shaping_anneal_steps: 4_608_000
   counter_circuit_o_1order.sbpr:
     display: "counter_circuit_o_1order: SBPR"
     method: sbpr
     env: overcooked:counter_circuit_o_1order
+    shaping_anneal_steps: 4_608_000
