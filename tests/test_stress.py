@@ -163,6 +163,26 @@ def test_frozen_at_stay(tmp_path: Path) -> None:
     assert adv["drop"]["mean"] == pytest.approx(9 / 4, abs=0.3) and adv["power"]["mean"] == 9.0  # STAY for 3, 3, 2, 1 steps
 
 
+def test_drawn_time_only_gives_the_same_drops_for_fewer_branches(tmp_path: Path) -> None:
+    """Without the search over fault times the faulted returns and drops are the full run's, the worst case and power absent."""
+    game = ["--env", str(_stay_game(tmp_path)), "--policy", "a=GO", "--policy", "b=GO", "--episodes", "200"]
+    args = [*game, "--fault", "frozen", "--fault", "adversarial_2", "--fault", "random"]
+    full, drawn = _stress_json(args), _stress_json([*args, "--drawn-time-only"])
+    assert (full["search_times"], drawn["search_times"]) == (True, False)
+    for f_full, f_drawn in zip(full["faults"], drawn["faults"], strict=True):
+        for ego, e in f_drawn["egos"].items():
+            for key in ("fault_free", "faulted", "drop"):
+                assert e[key] == f_full["egos"][ego][key]
+            assert e["worst_over_times"] is None and e["worst_drop"] is None and e["power"] is None
+    game_, actors = deterministic_game(5, 2, 4), _random_actors(deterministic_game(5, 2, 4), 6)
+    faults = select_faults(load_fault_models(), ["adversarial_2", "adversarial"])
+    costs = [
+        stress_test(game_, [RunPolicies("t", actors)], faults, episodes=16, deterministic=False, search_times=t).cost  # type: ignore[arg-type]
+        for t in (True, False)
+    ]
+    assert costs[1]["nodes"] < costs[0]["nodes"] / 2
+
+
 def test_deterministic_under_seed(tmp_path: Path) -> None:
     args = ["--env", "two_step_trust", "--fault", "random_half", "--fault", "adversarial_2", "--stochastic", "--episodes", "50"]
     a, b = _stress_json([*args, "--seed", "3"]), _stress_json([*args, "--seed", "3", "--out", str(tmp_path / "s.json")])

@@ -34,6 +34,14 @@ def stress_cmd(
     policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
     scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy (with --env).")] = None,
     stochastic: Annotated[bool, typer.Option("--stochastic", help="Sample the policies instead of determinising them.")] = False,
+    drawn_time_only: Annotated[
+        bool,
+        typer.Option(
+            "--drawn-time-only",
+            help="Branch only at each episode's drawn fault time: the faulted return and drop, without the worst case "
+            "over fault times and the k-step power (about horizon times fewer branches).",
+        ),
+    ] = False,
     faults_config: Annotated[
         Path, typer.Option("--faults-config", help="YAML of named fault models (default configs/faults.yaml).")
     ] = Path("faults"),
@@ -59,6 +67,7 @@ def _stress(
     policy: list[str] | None,
     scripted: str | None,
     stochastic: bool,
+    drawn_time_only: bool,
     faults_config: Path,
     as_json: bool,
     out: Path | None,
@@ -75,7 +84,9 @@ def _stress(
     game, runs = _load_runs(
         run_dirs or [], env, policy or [], adversaries=any(m.type == "learned" for _, m in faults), scripted=scripted
     )
-    res = stress_test(game, runs, faults, episodes=episodes, seed=seed, deterministic=not stochastic).to_json()
+    res = stress_test(
+        game, runs, faults, episodes=episodes, seed=seed, deterministic=not stochastic, search_times=not drawn_time_only
+    ).to_json()
     if out is not None:
         atomic_write_json(out, res)
     if as_json:

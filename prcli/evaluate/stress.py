@@ -19,7 +19,9 @@ trajectory (Definition 1 with a k-step deviation; for k = 1 exactly prcli's powe
 Engine: :mod:`prcli.evaluate.engine` (all episodes, faults and branches in lock-step, one batched forward per
 agent per level, identical nodes merged under determinised policies). Cost of adversarial-k per
 episode: ``T · N(N−1) · Σ_{m≤k} |A_j|^m`` counterfactual steps plus on-policy continuations from
-the ``|A_j|^k`` leaves of each search (until they merge), so it grows as ``|A_j|^k``.
+the ``|A_j|^k`` leaves of each search (until they merge), so it grows as ``|A_j|^k``. The search over every
+fault time (for the worst case and the power) is most of it: ``search_times=False`` (``prcli stress
+--drawn-time-only``) branches each episode at its drawn fault time alone, for the faulted return and the drop.
 """
 
 from __future__ import annotations
@@ -173,6 +175,7 @@ class StressResult:
     engine: str
     faults: list[FaultReport]
     cost: dict[str, int]
+    search_times: bool = True  # False: branched only at the drawn fault times (no worst case over times, no power)
 
     def to_json(self) -> dict[str, Any]:
         """A plain JSON-able dict."""
@@ -252,16 +255,28 @@ def _draw(plan: _Plan, game: Game, episodes: int, rng: np.random.Generator) -> d
 
 
 def _evaluate_run(
-    game: Game, run: RunPolicies, plans: Sequence[_Plan], *, episodes: int, seed: int, index: int, deterministic: bool
+    game: Game,
+    run: RunPolicies,
+    plans: Sequence[_Plan],
+    *,
+    episodes: int,
+    seed: int,
+    index: int,
+    deterministic: bool,
+    search_times: bool = True,
 ) -> tuple[list[dict[int, dict[str, np.ndarray]]], BranchEngine]:
-    """Per plan, per ego: per-episode arrays ``fault_free, drop[, worst_drop, power]`` of one run."""
+    """Per plan, per ego: per-episode arrays ``fault_free, drop[, worst_drop, power]`` of one run.
+
+    ``search_times``: also branch at every fault time, for ``worst_drop`` and the k-step ``power`` (without it,
+    only each episode's drawn fault time is branched: about ``horizon`` times fewer branches).
+    """
     h = game.horizon
     draws = [_draw(p, game, episodes, np.random.default_rng([seed, index, zlib.crc32(p.name.encode())])) for p in plans]
     requests: dict[int, list[tuple[int, Mode]]] = defaultdict(list)
     for plan, drawn in zip(plans, draws, strict=True):
         for (e, i), (t0, j, mode) in drawn.items():
             requests[t0].append((e, mode))
-            if plan.model.type == "random":
+            if plan.model.type == "random" or not search_times:
                 continue
             searched = plan.coplayers[i] if plan.model.type in _POWER_TYPES else [j]  # power: every co-player
             for t in range(h):  # the worst case over fault times
@@ -276,10 +291,10 @@ def _evaluate_run(
             ff = [v[i] if (v := engine.value(e, 0)) is not None else 0.0 for e in range(episodes)]
             drop = [engine.drop(e, t0, mode, i) for e in range(episodes) for t0, _, mode in [drawn[(e, i)]]]
             arrays = {"fault_free": np.array(ff), "drop": np.array(drop)}
-            if plan.model.type != "random":
+            if plan.model.type != "random" and search_times:
                 worst = [max(engine.drop(e, t, _mode(plan, i, drawn[(e, i)][1]), i) for t in range(h)) for e in range(episodes)]
                 arrays["worst_drop"] = np.array(worst)
-            if plan.model.type in _POWER_TYPES:
+            if plan.model.type in _POWER_TYPES and search_times:
                 # the fault branches' drops are V_i(s_t) − V_i(s_t | j's worst deviation): one_step_power per (t, j)
                 cops = plan.coplayers[i]
                 drops = np.array(
@@ -305,8 +320,12 @@ def stress_test(
     episodes: int = 100,
     seed: int = 0,
     deterministic: bool = True,
+    search_times: bool = True,
 ) -> StressResult:
     """Every fault model on every run (= seed), ``episodes`` lock-step episodes each.
+
+    ``search_times=False`` branches only at each episode's drawn fault time: the faulted return and the drop,
+    without the worst case over fault times and the k-step power, for about ``1/horizon`` of the branches.
 
     Raises:
         PrcliError: a fault model that does not fit the game or the runs (all problems in one message).
@@ -321,7 +340,9 @@ def stress_test(
         raise PrcliError("; ".join(problems))
     per_run, cost = [], {"nodes": 0, "forwards": 0, "transitions": 0}
     for index, run in enumerate(runs):
-        arrays, engine = _evaluate_run(game, run, plans, episodes=episodes, seed=seed, index=index, deterministic=deterministic)
+        arrays, engine = _evaluate_run(
+            game, run, plans, episodes=episodes, seed=seed, index=index, deterministic=deterministic, search_times=search_times
+        )
         per_run.append(arrays)
         cost = {"nodes": cost["nodes"] + engine.num_nodes, "forwards": cost["forwards"] + engine.forwards,
                 "transitions": cost["transitions"] + engine.transitions}  # fmt: skip
@@ -339,7 +360,8 @@ def stress_test(
         reports.append(report)
     shared = deterministic and game.deterministic_transitions
     return StressResult(
-        game.name, [r.label for r in runs], episodes, seed, deterministic, "shared" if shared else "sampled", reports, cost
+        game.name, [r.label for r in runs], episodes, seed, deterministic, "shared" if shared else "sampled", reports, cost,
+        search_times,
     )
 
 
