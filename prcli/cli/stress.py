@@ -167,6 +167,7 @@ def _print_table(res: dict[str, Any]) -> None:
     table.caption = (
         f"engine {res['engine']}: {cost['nodes']} branch nodes, {cost['transitions']} transitions, "
         f"{cost['forwards']} batched forwards"
+        + ("" if res.get("search_times", True) else "; branched only at the drawn fault times (--drawn-time-only)")
     )
     print_table(table)
 
