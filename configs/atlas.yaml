@@ -80,7 +80,9 @@ rows:
   # counter_circuit_o_1order: the shaping anneals over the whole run, not its first fifth. With the other layouts'
   # 921,600 its baseline never cooked in 4.6M steps (seed 0, training task return <= 1.5 throughout; moved to
   # results/pilots/atlas_counter_circuit_shaping921k). The overcooked package's authors annealed this layout's
-  # shaping over 5e6 of about 7.8e6 self-play steps (Carroll et al. 2019, Appendix Table 3).
+  # shaping over 5e6 of about 7.8e6 self-play steps (Carroll et al. 2019, Appendix Table 3). With it both of the
+  # first two seeds cook (2026-12-21: training task return rising from iteration 9-12; determinised 120 and 140,
+  # stochastic 127 +- 7; 49 min of training and 26-29 min of stochastic evaluation per run, two at once).
   counter_circuit_o_1order.baseline:
     display: "counter_circuit_o_1order: Task-only baseline"
     method: baseline
