@@ -293,3 +293,29 @@ def test_the_committed_atlas_pilot_tabulates() -> None:
     assert row.team_pr.mean == pytest.approx(sum(final["pr_objective"].values()))
     assert [r.layout for r in atlas.rows] == ["cramped_room", "asymmetric_advantages", "coordination_ring", "forced_coordination"]
     assert "| cramped_room | Task-only baseline |" in to_markdown(atlas)
+
+
+def test_the_figure_says_no_soups_rather_than_a_power_ratio_for_a_team_that_never_cooks(tmp_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from prcli.report.atlas_plot import _panel
+
+    for s in range(2):
+        fc_base = (200.0, (9.0, 8.0), (7.0, 6.0))
+        make_run(tmp_path, "forced_coordination", "baseline", s, task=200.0, power=(3.0, 4.0), stochastic=fc_base)
+        make_run(tmp_path, "forced_coordination", "sbpr", s, task=0.0, power=(0.0, 0.0), stochastic=(0.0, (0.0, 0.0), (0.0, 0.0)))
+        make_run(tmp_path, "cramped_room", "baseline", s, task=20.0, power=(3.0, 1.0), stochastic=(20.0, (4.0, 4.0), (2.0, 2.0)))
+        make_run(tmp_path, "cramped_room", "sbpr", s, task=20.0, power=(1.0, 1.0), stochastic=(20.0, (2.0, 2.0), (1.0, 1.0)))
+    a = build_atlas(tmp_path)
+    colour = {"baseline": "C0", "sbpr": "C1"}
+    titles = {}
+    for game in ("forced_coordination", "cramped_room"):
+        fig, ax = plt.subplots()
+        _panel(ax, [r for r in a.rows if r.game.endswith(game)], colour)
+        titles[game] = ax.get_title()
+        plt.close(fig)
+    assert titles["forced_coordination"] == "forced_coordination\nSBPR: no soups"
+    assert titles["cramped_room"] == "cramped_room\nSBPR: power ×0.50"

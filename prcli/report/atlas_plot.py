@@ -55,7 +55,9 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
         if base is not None and r is not base and base.stochastic_power is not None and base.table.stochastic is not None:
             start = (base.stochastic_power.mean, base.table.stochastic.task.mean)
             ax.annotate("", (x, y), start, arrowprops={"arrowstyle": "->", "color": c, "lw": 1.5, "shrinkA": 6, "shrinkB": 6})
-        if r.stochastic_power_ratio is not None and r.method != BASELINE:
+        if r.method != BASELINE and st.task.mean == 0.0:
+            notes.append(f"{r.name}: no soups")  # its power is 0 because the team never cooks: a ratio would mislead
+        elif r.stochastic_power_ratio is not None and r.method != BASELINE:
             notes.append(f"{r.name}: power ×{r.stochastic_power_ratio:.2f}")
     if not any(r.stochastic_power is not None for r in rows):
         ax.text(0.5, 0.5, "no eval_stochastic.json yet", transform=ax.transAxes, ha="center", va="center", color="0.4")
