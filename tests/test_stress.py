@@ -190,6 +190,19 @@ def test_deterministic_under_seed(tmp_path: Path) -> None:
     assert _stress_json([*args, "--seed", "4"])["faults"] != a["faults"]
 
 
+def test_out_never_silently_replaces_a_different_result(tmp_path: Path) -> None:
+    out = tmp_path / "s.json"
+    args = ["stress", "--env", "two_step_trust", "--fault", "random_half", "--stochastic", "--episodes", "20", "--out", str(out)]
+    assert runner.invoke(app, [*args, "--seed", "3"]).exit_code == 0
+    first = out.read_text()
+    again = runner.invoke(app, [*args, "--seed", "3"])
+    assert again.exit_code == 0 and f"unchanged {out}" in again.output.replace("\n", "")
+    refused = runner.invoke(app, [*args, "--seed", "4"])
+    assert refused.exit_code == 2 and "different content" in refused.output and "Traceback" not in refused.output
+    assert out.read_text() == first
+    assert runner.invoke(app, [*args, "--seed", "4", "--force"]).exit_code == 0 and out.read_text() != first
+
+
 def test_fault_config_is_data(tmp_path: Path) -> None:
     cfg = tmp_path / "faults.yaml"
     cfg.write_text("faults:\n  frozen_z: {type: frozen, action: Z}\n  noisy: {type: random, prob: 1.0, coplayer: player_1}\n")

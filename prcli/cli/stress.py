@@ -47,6 +47,7 @@ def stress_cmd(
     ] = Path("faults"),
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     out: Annotated[Path | None, typer.Option(help="Also write the JSON result to this file.")] = None,
+    force: ForceOpt = False,
 ) -> None:
     """Each ego's return when one co-player is faulty: random, frozen, adversarial-k or its learned adversary."""
     params = dict(locals())
@@ -71,9 +72,10 @@ def _stress(
     faults_config: Path,
     as_json: bool,
     out: Path | None,
+    force: bool,
 ) -> None:
     from prcli.evaluate.stress import load_fault_models, select_faults, stress_test
-    from prcli.io import atomic_write_json
+    from prcli.io import atomic_write_json, no_clobber
 
     catalog = load_fault_models(faults_config)
     if not fault:
@@ -88,7 +90,8 @@ def _stress(
         game, runs, faults, episodes=episodes, seed=seed, deterministic=not stochastic, search_times=not drawn_time_only
     ).to_json()
     if out is not None:
-        atomic_write_json(out, res)
+        with no_clobber(force, hint="write elsewhere with --out"):  # a rerun with the same result leaves it unchanged
+            atomic_write_json(out, res)
     if as_json:
         sys.stdout.write(json.dumps(res) + "\n")
         return
