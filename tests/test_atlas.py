@@ -137,7 +137,7 @@ def expected(key: tuple[str, str]) -> dict[str, tuple[float, float]]:
 def test_the_csv_holds_means_and_stds_over_seeds_ratios_and_the_loss_under_faults(tmp_path: Path) -> None:
     runs = grid(tmp_path / "atlas")
     drops = {"random": (10.0, 20.0), "frozen": (30.0, 40.0), "adversarial": (0.0, 20.0)}  # mean 20
-    make_stress(tmp_path / "stress" / "cramped_room__sbpr.json", runs["cramped_room", "sbpr"], "overcooked-cramped_room", drops)
+    make_stress(tmp_path / "stress" / "cramped_room__sbpr.json", runs["cramped_room", "sbpr"], "overcooked:cramped_room", drops)
     rows = rows_of(to_csv(build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")))
     assert list(rows) == ["cramped_room.baseline", "cramped_room.sbpr"]
     for key in GRID:
@@ -211,7 +211,11 @@ def test_layouts_follow_the_sweeps_order(tmp_path: Path) -> None:
 def test_stress_results_are_matched_by_the_runs_they_name(tmp_path: Path) -> None:
     runs = grid(tmp_path / "atlas")
     base, sbpr = runs["cramped_room", "baseline"], runs["cramped_room", "sbpr"]
-    game = "overcooked-cramped_room"
+    game = "overcooked:cramped_room"  # the game's name, as prcli stress writes it (sweep_row.json has its slug)
+    make_stress(tmp_path / "stress" / "wrong_game.json", base[:1], "overcooked:forced_coordination", {"random": (1, 3)})
+    with pytest.raises(PrcliError, match="a stress result on 'overcooked:forced_coordination' for row 'cramped_room.baseline'"):
+        build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    (tmp_path / "stress" / "wrong_game.json").unlink()
     # by the run directories' names, whatever path prcli stress was given; two of three seeds
     make_stress(
         tmp_path / "stress" / "anything.json", [Path("../elsewhere") / r.name for r in base[:2]], game, {"random": (1, 3)}
@@ -219,7 +223,8 @@ def test_stress_results_are_matched_by_the_runs_they_name(tmp_path: Path) -> Non
     make_stress(tmp_path / "stress" / "other_sweep.json", [tmp_path / "nowhere__lam0.25__seed0"], game, {"random": (1, 3)})
     atlas = build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
     md = to_markdown(atlas)
-    assert "| 2.0 (2 of 3 seeds) |" in md and "Not matched to any row: `other_sweep.json`." in md
+    assert "| 2.0 (5%) (2 of 3 seeds) |" in md  # a drop of 2 in a fault-free 40
+    assert "Not matched to any row: `other_sweep.json`." in md
     make_stress(tmp_path / "stress" / "mixed.json", [base[0], sbpr[0]], game, {"random": (1, 3)})
     with pytest.raises(PrcliError, match="stresses runs of several rows"):
         build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
@@ -238,7 +243,7 @@ def test_the_command_writes_then_leaves_identical_files_and_refuses_different_on
     make_stress(
         tmp_path / "stress" / "cramped_room__sbpr.json",
         runs["cramped_room", "sbpr"],
-        "overcooked-cramped_room",
+        "overcooked:cramped_room",
         {"random": (1, 3)},
     )
     fig = tmp_path / "figures" / "atlas.png"

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from prcli.errors import PrcliError, plural
+from prcli.games.refs import env_slug
 from prcli.io import atomic_write_text
 from prcli.report.run_index import RowRuns, find_runs, group_rows, row_order
 from prcli.report.stress_tables import load_results
@@ -138,7 +139,7 @@ def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[s
         key = keys[0]
         if key in cells:
             raise PrcliError(f"{cells[key].path} and {path} both stress row {key[1]!r}: keep one of them in {stress_dir}")
-        if res["game"] != key[0]:
+        if env_slug(str(res["game"])) != key[0]:  # the game's name (overcooked:NAME) against sweep_row.json's slug
             raise PrcliError(f"{path}: a stress result on {res['game']!r} for row {key[1]!r} of {key[0]!r}")
         try:
             drops = [e["drop"]["mean"] for f in res["faults"] for e in f["egos"].values()]
@@ -232,7 +233,8 @@ def _stress_text(r: AtlasRow) -> str:
     if r.stress is None:
         return MISSING
     some = "" if r.stress.runs == r.table.seeds else f" ({r.stress.runs} of {r.table.seeds} seeds)"
-    return f"{r.stress.drop:.1f}{some}"
+    share = f" ({r.stress.drop / r.stress.fault_free:.0%})" if r.stress.fault_free > 0 else ""
+    return f"{r.stress.drop:.1f}{share}{some}"
 
 
 def _cells(r: AtlasRow) -> list[str]:
@@ -277,7 +279,7 @@ def _caption(a: Atlas) -> list[str]:
             f"Loss under faults: from the `prcli stress --out` results in `{a.stress_dir}` that name the row's runs "
             f"({' and '.join(sorted(how)) or 'no'} policies, {episodes or '—'} episodes per run), the mean over the fault "
             f"models ({faults}) and egos of the mean drop in the ego's return (fault-free − faulted), pooled over the runs "
-            "stressed; — where no result names the row's runs."
+            "stressed, and in brackets that loss as a share of the fault-free return; — where no result names the row's runs."
         )
         if a.unmatched_stress:
             stress += f" Not matched to any row: {', '.join(f'`{p.name}`' for p in a.unmatched_stress)}."
