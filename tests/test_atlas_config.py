@@ -16,7 +16,10 @@ LAYOUTS = ("cramped_room", "asymmetric_advantages", "coordination_ring", "forced
 
 
 def test_the_atlas_grid_is_table_4s_procedure_scaled_to_the_horizon() -> None:
-    """5 layouts x (baseline, SBPR) x 3 seeds; every schedule of Table 4's 1.2M runs, in episodes, at T = 400."""
+    """5 layouts x (baseline, SBPR) x 3 seeds; every schedule of Table 4's 1.2M runs, in episodes, at T = 400.
+
+    counter_circuit_o_1order anneals the shaping over the whole run (configs/atlas.yaml says why).
+    """
     sweep = load_sweep(ROOT / "configs" / "atlas.yaml")
     assert len(sweep.runs) == 5 * 2 * 3
     assert {run.config.env for run in sweep.runs} == {f"overcooked:{name}" for name in LAYOUTS}
@@ -28,7 +31,10 @@ def test_the_atlas_grid_is_table_4s_procedure_scaled_to_the_horizon() -> None:
         cfg = run.config
         assert (cfg.ppo.n_steps, cfg.ppo.batch_size) == (scaled["ppo"]["n_steps"], scaled["ppo"]["batch_size"])
         assert cfg.agent_phase_steps == scaled["agent_phase_steps"]
-        assert cfg.shaping_anneal_steps == scaled["shaping_anneal_steps"]  # Table 4 kept the base's anneal
+        if cfg.env == "overcooked:counter_circuit_o_1order":  # the one exception: shaping over the whole run
+            assert cfg.shaping_anneal_steps == cfg.total_steps  # (its baseline never cooked with the others' anneal)
+        else:
+            assert cfg.shaping_anneal_steps == scaled["shaping_anneal_steps"]  # Table 4 kept the base's anneal
         assert cfg.total_steps / 400 == table4.total_steps / 105  # the same number of episodes
         assert cfg.total_steps // cfg.agent_phase_steps == table4.total_steps // table4.agent_phase_steps == 90
         assert (cfg.dr_prob, cfg.dr_prob_final, cfg.ppo.target_kl, cfg.ppo.ent_coef_final) == (
