@@ -189,8 +189,9 @@ def test_missing_files_give_dashes_and_the_caption_counts_them(tmp_path: Path) -
     assert f"2 of 4 runs lack `eval_stochastic.json` {hint}" in md
     # the baseline row's stochastic cells are over its one seed that has one
     assert "| forced_coordination | Task-only baseline | 2 (1 stoch.) | 10.0 ± 0.0 | 4.0 ± 0.0 | [2.0, 6.0] |" in md
-    # no stochastic file at all: dashes; the determinised baseline power is 0, so no determinised ratio
-    assert "| forced_coordination | SBPR | 1 (0 stoch.) | — | — | — | — | — | — | 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — |" in md
+    # no stochastic file at all: dashes; the determinised row scores nothing, so no determinised ratio
+    sbpr = "| forced_coordination | SBPR | 1 (0 stoch.) |" + " — |" * 6 + " 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — (task 0) |"
+    assert sbpr in md
     # a layout without a baseline: no ratios
     rows = rows_of(to_csv(atlas))
     assert rows["coordination_ring.sbpr"]["power_ratio"] == rows["coordination_ring.sbpr"]["power_ratio_stochastic"] == ""
@@ -300,7 +301,7 @@ def test_the_committed_atlas_pilot_tabulates() -> None:
     assert "| cramped_room | Task-only baseline |" in to_markdown(atlas)
 
 
-def test_the_figure_says_no_soups_rather_than_a_power_ratio_for_a_team_that_never_cooks(tmp_path: Path) -> None:
+def test_the_table_and_the_figure_give_no_power_ratio_for_a_team_that_never_scores(tmp_path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -322,5 +323,31 @@ def test_the_figure_says_no_soups_rather_than_a_power_ratio_for_a_team_that_neve
         _panel(ax, [r for r in a.rows if r.game.endswith(game)], colour)
         titles[game] = ax.get_title()
         plt.close(fig)
-    assert titles["forced_coordination"] == "forced_coordination\nSBPR: no soups"
+    assert titles["forced_coordination"] == "forced_coordination\nSBPR: task 0"
     assert titles["cramped_room"] == "cramped_room\nSBPR: power ×0.50"
+    # the table shares the rule: no ratio either way (its power 0 is trivial), and the CSV leaves them empty
+    md, rows = to_markdown(a), rows_of(to_csv(a))
+    assert "| forced_coordination | SBPR | 2 | 0.0 ± 0.0 | 0.0 ± 0.0 | [0.0, 0.0] | 0.0 ± 0.0 | — (task 0) | — |" in md
+    (line,) = [x for x in md.splitlines() if x.startswith("| forced_coordination | SBPR |")]
+    assert line.endswith("| 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — (task 0) |")
+    assert rows["forced_coordination.sbpr"]["power_ratio"] == rows["forced_coordination.sbpr"]["power_ratio_stochastic"] == ""
+    assert float(rows["cramped_room.sbpr"]["power_ratio"]) == pytest.approx(0.5)
+
+
+def test_a_stress_result_names_the_game_as_its_runs_load_it_even_where_that_is_not_the_file_stem(tmp_path: Path) -> None:
+    """A TOML game whose `name` differs from its file's stem: prcli stress writes the name, sweep_row.json the stem."""
+    text = (ROOT / "envs" / "attack_defense.toml").read_text()
+    game_file = tmp_path / "my_game.toml"
+    game_file.write_text(text.replace('name = "attack_defense"', 'name = "Attack and defence"', 1))
+    run = tmp_path / "atlas" / "my_game.baseline__lam0.25__seed0"
+    run.mkdir(parents=True)
+    info = {"sweep": "atlas", "row": "my_game.baseline", "display": "Task-only baseline", "method": "baseline"}
+    (run / "sweep_row.json").write_text(json.dumps(info | {"lambda": LAM, "seed": 0, "game": "my_game"}))
+    (run / "config.yaml").write_text(f"env: {game_file}\nmethod: baseline\n")
+    (run / "eval.json").write_text(json.dumps(final_eval(1.0, (0.5, 0.5), LAM, elapsed=1.0)))
+    make_stress(tmp_path / "stress" / "mine.json", [run], "Attack and defence", {"random": (1, 3)})
+    atlas = build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    assert atlas.rows[0].stress is not None and atlas.rows[0].stress.drop == pytest.approx(2.0)
+    make_stress(tmp_path / "stress" / "mine.json", [run], "coin_division", {"random": (1, 3)})
+    with pytest.raises(PrcliError, match="a stress result on 'coin_division' for row 'my_game.baseline'"):
+        build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")

@@ -110,6 +110,18 @@ def test_one_format_and_dir_name_fallback(tmp_path: Path) -> None:
     assert r"sbpr & 2 & 2.50 $\pm$ 0.50 & 0.50 $\pm$ 0.50" in (tmp_path / "t" / "attack_defense.tex").read_text()
 
 
+def test_a_runs_game_is_its_envs_slug_whether_or_not_a_sweep_made_it(tmp_path: Path) -> None:
+    """`overcooked:NAME` and `module:factory` envs name their table as `prcli sweep`'s sweep_row.json does (a dot kept)."""
+    for seed, env in enumerate(["overcooked:cramped_room", "mpe2.simple_spread_v3:parallel_env"]):
+        make_run(tmp_path / "train", f"row{seed}", 0, task=1.0, power=(1.0, 1.0), game=env, meta=False)
+    make_run(tmp_path / "sweep", "baseline", 0, task=1.0, power=(1.0, 1.0), game="mpe2.simple_spread_v3-parallel_env")
+    assert sorted(r.game for r in find_runs(tmp_path)) == [
+        "mpe2.simple_spread_v3-parallel_env",
+        "mpe2.simple_spread_v3-parallel_env",
+        "overcooked-cramped_room",
+    ]
+
+
 def _bad(tmp_path: Path, case: str) -> list[str]:
     runs = tmp_path / "runs"
     runs.mkdir()

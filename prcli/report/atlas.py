@@ -9,7 +9,8 @@ seeds (``numpy.std``, ddof = 0) of
   bracket ``[Σ cross-fitted, Σ plug-in]``, means over seeds, beside it) and the team PR objective;
 - the **determinised** policies' (``eval.json``, as the paper evaluates): task reward, team power and team
   PR objective (each agent's task − λ·power, summed over the agents);
-- each method's team power over its layout's baseline row's (ratio of the means), both ways;
+- each method's team power over its layout's baseline row's (ratio of the means), both ways; none for a
+  regularised row whose task is 0 (a team that never scores has power 0 trivially: a ratio would mislead);
 - with ``prcli stress --out`` results, the mean loss under faults: the mean over fault models and egos of
   the ``drop`` (fault-free − faulted return) mean.
 
@@ -31,7 +32,7 @@ import numpy as np
 from prcli.errors import PrcliError, plural
 from prcli.games.refs import env_slug
 from prcli.io import atomic_write_text
-from prcli.report.run_index import RowRuns, find_runs, group_rows, row_order
+from prcli.report.run_index import RowRuns, find_runs, group_rows, row_order, saved_config
 from prcli.report.stress_tables import load_results
 from prcli.report.tables import MISSING, Stat, TableRow, build_table, measured_text, plus_minus
 
@@ -112,8 +113,33 @@ def _stochastic_seeds(
     return Stat.of(mids), pr, points
 
 
-def _ratio(x: Stat | None, ref: Stat | None) -> float | None:
-    return None if x is None or ref is None or ref.mean == 0 else x.mean / ref.mean
+def scores_nothing(task: Stat | None) -> bool:
+    """A row whose mean task reward is 0: it never scores (a kitchen team that never cooks), so its power is 0 trivially."""
+    return task is not None and task.mean == 0
+
+
+def _ratio(x: Stat | None, ref: Stat | None, task: Stat | None) -> float | None:
+    """The row's team power over its baseline's; None without a reference, or where the row ``scores_nothing``."""
+    return None if x is None or ref is None or ref.mean == 0 or scores_nothing(task) else x.mean / ref.mean
+
+
+def _game_names(groups: list[RowRuns]) -> dict[str, set[str]]:
+    """Per game slug, the game names (``Game.name``) its runs' ``config.yaml`` envs load as: what ``prcli stress`` writes."""
+    from prcli.games.loader import load_game  # only where a stress result's name is not the row's slug
+
+    names: dict[str, set[str]] = {}
+    cache: dict[str, str] = {}
+    for g in groups:
+        for r in g.runs:
+            env = str((saved_config(r.run_dir) or {}).get("env", ""))
+            if env and env not in cache:
+                try:
+                    cache[env] = load_game(env).name
+                except PrcliError as e:
+                    raise PrcliError(f"{r.run_dir}: its game {env!r} does not load ({e})") from None
+            if env:
+                names.setdefault(g.game, set()).add(cache[env])
+    return names
 
 
 def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[str, str], StressCell], tuple[Path, ...]]:
@@ -126,6 +152,7 @@ def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[s
     row_of = {r.run_dir.name: (g.game, g.row) for g in groups for r in g.runs}
     cells: dict[tuple[str, str], StressCell] = {}
     unmatched = []
+    game_names: dict[str, set[str]] | None = None
     for path in paths:
         ((_, res),) = load_results([path])  # the schema check of `prcli stress-table`
         names = [Path(str(run)).name for run in res.get("runs", [])]
@@ -139,8 +166,12 @@ def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[s
         key = keys[0]
         if key in cells:
             raise PrcliError(f"{cells[key].path} and {path} both stress row {key[1]!r}: keep one of them in {stress_dir}")
-        if env_slug(str(res["game"])) != key[0]:  # the game's name (overcooked:NAME) against sweep_row.json's slug
-            raise PrcliError(f"{path}: a stress result on {res['game']!r} for row {key[1]!r} of {key[0]!r}")
+        # prcli stress writes the game's name (overcooked:NAME; a TOML game's `name`), sweep_row.json its env's slug:
+        # the slug settles the usual case, else the name the row's runs' env loads as
+        if env_slug(str(res["game"])) != key[0]:
+            game_names = game_names if game_names is not None else _game_names(groups)
+            if str(res["game"]) not in game_names.get(key[0], set()):
+                raise PrcliError(f"{path}: a stress result on {res['game']!r} for row {key[1]!r} of {key[0]!r}")
         try:
             drops = [e["drop"]["mean"] for f in res["faults"] for e in f["egos"].values()]
             free = [e["fault_free"]["mean"] for e in res["faults"][0]["egos"].values()]
@@ -169,10 +200,13 @@ def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell])
     if len(base) != 1:  # no baseline, or several (then which one is the reference is not ours to guess)
         return rows
     ref = base[0].table.team_power, base[0].stochastic_power
-    return [
-        replace(r, power_ratio=_ratio(r.table.team_power, ref[0]), stochastic_power_ratio=_ratio(r.stochastic_power, ref[1]))
-        for r in rows
-    ]
+    out = []
+    for r in rows:
+        regularised = r.method != BASELINE  # the reference's own ratio is 1 whatever it scores
+        task, st = (r.table.task, r.table.stochastic) if regularised else (None, None)
+        ratio, st_ratio = _ratio(r.table.team_power, ref[0], task), _ratio(r.stochastic_power, ref[1], st.task if st else None)
+        out.append(replace(r, power_ratio=ratio, stochastic_power_ratio=st_ratio))
+    return out
 
 
 def build_atlas(results_dir: Path, *, stress_dir: Path | None = None, command: str = "prcli atlas") -> Atlas:
@@ -219,8 +253,14 @@ def _bracket(r: AtlasRow) -> str:
     return MISSING if st is None else f"[{sum(st.power_low):.1f}, {sum(st.power_high):.1f}]"
 
 
-def _ratio_text(x: float | None, r: AtlasRow) -> str:
-    return MISSING if x is None else ("1 (ref.)" if r.method == BASELINE else f"{x:.2f}")
+#: a regularised row's ratio cell where the row never scores (``scores_nothing``)
+TASK_ZERO = "— (task 0)"
+
+
+def _ratio_text(x: float | None, r: AtlasRow, task: Stat | None) -> str:
+    if x is None:
+        return TASK_ZERO if r.method != BASELINE and scores_nothing(task) else MISSING
+    return "1 (ref.)" if r.method == BASELINE else f"{x:.2f}"
 
 
 def _seeds_text(r: AtlasRow) -> str:
@@ -247,12 +287,12 @@ def _cells(r: AtlasRow) -> list[str]:
         plus_minus(r.stochastic_power, 1),
         _bracket(r),
         plus_minus(r.stochastic_pr, 1),
-        _ratio_text(r.stochastic_power_ratio, r),
+        _ratio_text(r.stochastic_power_ratio, r, t.stochastic.task if t.stochastic else None),
         _stress_text(r),
         plus_minus(t.task, 1),
         plus_minus(t.team_power, 1),
         plus_minus(r.team_pr, 1),
-        _ratio_text(r.power_ratio, r),
+        _ratio_text(r.power_ratio, r, t.task),
     ]
 
 
@@ -292,7 +332,8 @@ def _caption(a: Atlas) -> list[str]:
         "[Σ cross-fitted, Σ plug-in] is a mean over seeds. Determinised columns: greedy policies, `eval.json` (the paper's",
         "evaluation; in shared rooms greedy chefs often deadlock and score 0). Task: the mean over the agents; team PR",
         "objective: Σ over the agents of task − λ·power. Power / baseline: the row's mean team power over its layout's",
-        "baseline's (— where there is no baseline or its power is 0).",
+        "baseline's (— where there is no baseline or its power is 0; — (task 0) where the row never scores, so its",
+        "power is 0 trivially).",
         stoch,
         stress,
         *([a.measured] if a.measured else []),

@@ -19,7 +19,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from prcli.io import atomic_write_png  # noqa: E402
-from prcli.report.atlas import BASELINE, Atlas, AtlasRow  # noqa: E402
+from prcli.report.atlas import BASELINE, Atlas, AtlasRow, scores_nothing  # noqa: E402
 
 #: a method's colour: the same in every panel (others take the next of the cycle, in table order)
 COLOURS = {"baseline": "tab:blue", "sbpr": "tab:orange", "prim": "tab:green"}
@@ -55,8 +55,8 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
         if base is not None and r is not base and base.stochastic_power is not None and base.table.stochastic is not None:
             start = (base.stochastic_power.mean, base.table.stochastic.task.mean)
             ax.annotate("", (x, y), start, arrowprops={"arrowstyle": "->", "color": c, "lw": 1.5, "shrinkA": 6, "shrinkB": 6})
-        if r.method != BASELINE and st.task.mean == 0.0:
-            notes.append(f"{r.name}: no soups")  # its power is 0 because the team never cooks: a ratio would mislead
+        if r.method != BASELINE and scores_nothing(st.task):
+            notes.append(f"{r.name}: task 0")  # its power is 0 because the team never scores: no ratio (as in the table)
         elif r.stochastic_power_ratio is not None and r.method != BASELINE:
             notes.append(f"{r.name}: power ×{r.stochastic_power_ratio:.2f}")
     if not any(r.stochastic_power is not None for r in rows):

@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from prcli.errors import PrcliError
+from prcli.games.refs import env_slug
 from prcli.io import atomic_write
 from prcli.train.model_files import slim_zip_bytes
 from prcli.train.rundir import RunDir
@@ -69,7 +70,8 @@ def _read_json(path: Path) -> dict[str, Any] | None:
 BUDGET_KEYS = ("total_steps", "agent_phase_steps", "adversary_phase_steps", "n_envs", "time_budget_s")
 
 
-def _saved_config(run_dir: Path) -> dict[str, Any] | None:
+def saved_config(run_dir: Path) -> dict[str, Any] | None:
+    """The run's ``config.yaml`` as a mapping (None where it is missing or unreadable)."""
     try:
         data = yaml.safe_load(RunDir(run_dir).config.read_text())
     except (OSError, yaml.YAMLError):
@@ -89,12 +91,13 @@ def _record(run_dir: Path) -> RunRecord:
     meta = _read_json(RunDir(run_dir).sweep_row) or {}
     m = RUN_DIR.match(run_dir.name)
     row = str(meta.get("row") or (m["row"] if m else run_dir.name))
-    config = _saved_config(run_dir)
-    env = meta.get("game") or (config or {}).get("env")
+    config = saved_config(run_dir)
+    env = (config or {}).get("env")
     lam = _number(final.get("lambda")) if final else None
     lam = lam if lam is not None else _number(meta.get("lambda", m["lam"] if m else None))
     seed = meta.get("seed", int(m["seed"]) if m else None)
-    game = Path(str(env)).stem if env else "unknown_game"
+    # sweep_row.json's game is already the env's slug (a dotted one, mpe2.simple_spread_v3-parallel_env, kept whole)
+    game = str(meta["game"]) if meta.get("game") else env_slug(str(env)) if env else "unknown_game"
     budget = {k: config.get(k) for k in BUDGET_KEYS} if config is not None else None
     stochastic = (_read_json(RunDir(run_dir).eval_variant(None, True)) or {}).get("stochastic")
     provenance = _read_json(RunDir(run_dir).provenance)
