@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.report.atlas import build_atlas, to_csv, to_markdown
+from prcli.report.atlas import build_atlas, to_compact_markdown, to_csv, to_markdown
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]
@@ -270,7 +270,7 @@ def test_the_command_writes_then_leaves_identical_files_and_refuses_different_on
     assert f"wrote {md}" in forced.output and "PRIM" in md.read_text()
     out = tmp_path / "elsewhere"
     elsewhere = runner.invoke(app, ["atlas", str(tmp_path / "atlas"), "--out", str(out)])
-    assert elsewhere.exit_code == 0 and sorted(p.name for p in out.iterdir()) == ["atlas.csv", "atlas.md"]
+    assert elsewhere.exit_code == 0 and sorted(p.name for p in out.iterdir()) == ["atlas.csv", "atlas.md", "atlas_compact.md"]
 
 
 def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path) -> None:
@@ -328,6 +328,10 @@ def test_the_table_and_the_figure_give_no_power_ratio_for_a_team_that_never_scor
     # the table shares the rule: no ratio either way (its power 0 is trivial), and the CSV leaves them empty
     md, rows = to_markdown(a), rows_of(to_csv(a))
     assert "| forced_coordination | SBPR | 2 | 0.0 ± 0.0 | 0.0 ± 0.0 | [0.0, 0.0] | 0.0 ± 0.0 | — (task 0) | — |" in md
+    compact = to_compact_markdown(a)
+    assert "| forced_coordination, SBPR | 2 | 0 ± 0 / 0 ± 0 | 0 ± 0 [0, 0] | 0 ± 0 | 0 ± 0 / 0 ± 0 | — (task 0) | — |" in compact
+    assert "| cramped_room, SBPR | 2 | 20 ± 0 / 20 ± 0 | 3 ± 0 [2, 4] | 2 ± 0 | 39 ± 0 / 40 ± 0 | 0.50 / 0.50 | — |" in compact
+    assert "| cramped_room, Task-only baseline | 2 |" in compact and "| ref. |" in compact
     (line,) = [x for x in md.splitlines() if x.startswith("| forced_coordination | SBPR |")]
     assert line.endswith("| 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — (task 0) |")
     assert rows["forced_coordination.sbpr"]["power_ratio"] == rows["forced_coordination.sbpr"]["power_ratio_stochastic"] == ""

@@ -348,6 +348,58 @@ def to_markdown(a: Atlas) -> str:
     return "\n".join(lines) + "\n"
 
 
+COMPACT_HEADERS = (
+    "layout, method",
+    "seeds",
+    "task stoch. / det.",
+    "team power, stochastic [cross-fit, plug-in]",
+    "team power, det.",
+    "team PR obj. stoch. / det.",
+    "power / baseline, stoch. / det.",
+    "loss under faults (share)",
+)
+
+
+def _short(s: Stat | None) -> str:
+    """A cell of the compact table: whole numbers with thousands separators, ± std where there are several seeds."""
+    if s is None:
+        return MISSING
+    return f"{s.mean:,.0f}" + (f" ± {s.std:,.0f}" if s.n > 1 else "")
+
+
+def _short_ratio(x: float | None, r: AtlasRow, task: Stat | None) -> str:
+    return "ref." if r.method == BASELINE and x is not None else _ratio_text(x, r, task)
+
+
+def _compact_cells(r: AtlasRow) -> list[str]:
+    t, st = r.table, r.table.stochastic
+    power = _short(r.stochastic_power) + (f" [{sum(st.power_low):,.0f}, {sum(st.power_high):,.0f}]" if st else "")
+    ratios = (_short_ratio(r.stochastic_power_ratio, r, st.task if st else None), _short_ratio(r.power_ratio, r, t.task))
+    return [
+        f"{r.layout}, {r.name}",
+        _seeds_text(r),
+        f"{_short(st.task if st else None)} / {_short(t.task)}",
+        power,
+        _short(t.team_power),
+        f"{_short(r.stochastic_pr)} / {_short(r.team_pr)}",
+        ratios[0] if r.method == BASELINE or ratios[0] == ratios[1] == TASK_ZERO else " / ".join(ratios),
+        _stress_text(r),
+    ]
+
+
+def to_compact_markdown(a: Atlas) -> str:
+    """The atlas in one screen's width (``atlas_compact.md``, the REPORT's table): the same cells as ``atlas.md``, rounded."""
+    lines = [
+        f"Regenerate with `{a.command}` (`atlas_compact.md`; the full table and its caption: `atlas.md`). Whole numbers,",
+        "mean ± std over seeds where a row has several; power / baseline and the loss under faults as in `atlas.md`.",
+        "",
+        "| " + " | ".join(COMPACT_HEADERS) + " |",
+        "|" + "---|" * len(COMPACT_HEADERS),
+    ]
+    lines += ["| " + " | ".join(_compact_cells(r)) + " |" for r in a.rows]
+    return "\n".join(lines) + "\n"
+
+
 def _nums(s: Stat | None) -> list[float | str]:
     return ["", ""] if s is None else [s.mean, s.std]
 
@@ -382,5 +434,6 @@ def to_csv(a: Atlas) -> str:
 
 
 def write_atlas(a: Atlas, out_dir: Path) -> list[Path]:
-    """``out_dir/atlas.md`` and ``out_dir/atlas.csv``, atomically (a ``no_clobber`` block around it refuses changes)."""
-    return [atomic_write_text(out_dir / "atlas.md", to_markdown(a)), atomic_write_text(out_dir / "atlas.csv", to_csv(a))]
+    """``atlas.md``, ``atlas.csv`` and ``atlas_compact.md`` in ``out_dir``, atomically (``no_clobber`` refuses changes)."""
+    files = {"atlas.md": to_markdown(a), "atlas.csv": to_csv(a), "atlas_compact.md": to_compact_markdown(a)}
+    return [atomic_write_text(out_dir / name, text) for name, text in files.items()]
