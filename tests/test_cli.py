@@ -68,6 +68,17 @@ def test_bad_input_is_one_line_exit_2(args: list[str], message: str) -> None:
     assert len(result.stderr.strip().splitlines()) == 1
 
 
+def test_a_config_that_asks_its_game_for_what_it_lacks_is_refused_before_anything_is_written(tmp_path: Path) -> None:
+    config = tmp_path / "shaped_matrix.yaml"
+    config.write_text((ASSETS / "tiny.yaml").read_text() + "shaping: 1.0\npenalty_ramp_steps: 100\n")
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["train", "--config", str(config), "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert f"{config}: shaping: game 'attack_defense' has no shaping reward; set shaping: 0; penalty_ramp_steps:" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.output
+    assert not out.exists()
+
+
 def test_malformed_game_file_writes_nothing(tmp_path: Path) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text('type = "matrix"\nactions = ["X"]\npayoffs = [[[1, "x"]]]\n')

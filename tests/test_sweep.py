@@ -235,9 +235,17 @@ BAD_SPECS: list[tuple[dict[str, Any], list[str]]] = [
     ({"rows": {"prim": {"method": "prim", "env": "nope"}}}, ["rows.prim.env: unknown game 'nope'"]),
     (
         {"rows": {"sbpr": {"method": "sbpr", "ablation": {"fixed_adversary_action": "INTERACT"}}}},
-        ["rows.sbpr: unknown action for player_0 'INTERACT'"],
+        ["rows.sbpr.ablation.fixed_adversary_action: unknown action for player_0 'INTERACT'"],
     ),
     ({"rows": {"b": {"method": "baseline", "ablation": {"no_adversary": True}}}}, ["rows.b: ablation: the task-only baseline"]),
+    (  # what a config asks of its game is checked before any run starts (TrainConfig.problems_with)
+        {"rows": {"b": {"method": "baseline", "shaping": 1.0, "penalty_ramp_steps": 100}}},
+        [
+            "rows.b.shaping: game 'attack_defense' has no shaping reward; set shaping: 0",
+            "rows.b.penalty_ramp_steps: game 'attack_defense' has no explosion penalty to ramp",
+        ],
+    ),
+    ({"rows": {"b": {"method": "baseline", "learners": ["bob"]}}}, ["rows.b.learners: unknown agent 'bob'"]),
     ({"base": "no_such_config"}, ["base: config 'no_such_config' not found"]),
     ({"evaluate_stochastic": {"samples": 3}}, ["evaluate_stochastic.samples: must be even"]),
     ({"evaluate_stochastic": {"episode": 2}}, ["evaluate_stochastic.episode: unknown key"]),

@@ -250,6 +250,8 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
     overrides = merge_mappings(kitchen or {}, overrides)  # the kitchen set-up under the options given
     cfg = load_config(config, overrides, flags=flags)
     game = load_game(cfg.env)  # fail on an unknown game before creating anything
+    if problems := cfg.problems_with(game):  # what the config asks of the game that it lacks
+        raise PrcliError(f"{config or cfg.env}: " + "; ".join(problems))
     actual = actual_steps(cfg)
     steps_tag = None
     if "--steps" in given:  # a budget other than the config's is another job: its own directory

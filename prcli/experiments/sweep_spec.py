@@ -279,7 +279,7 @@ def _build_rows(
 
 
 def _check_games(runs: list[RunSpec]) -> list[str]:
-    """Load each game once and resolve the names configs refer to (learners, the fixed adversary action)."""
+    """Load each game once and check each run's config against it (``TrainConfig.problems_with``)."""
     from prcli.games import load_game
 
     problems: list[str] = []
@@ -295,14 +295,7 @@ def _check_games(runs: list[RunSpec]) -> list[str]:
         game = games[cfg.env]
         if game is None:
             continue
-        try:
-            for learner in cfg.learners or []:
-                game.agent_index(learner)
-            if cfg.ablation.fixed_adversary_action is not None:
-                for j in range(game.num_agents):
-                    game.action_index(j, cfg.ablation.fixed_adversary_action)
-        except PrcliError as e:
-            problems.append(f"{where}: {e}")
+        problems += [f"{where}.{p}" for p in cfg.problems_with(game)]
     return list(dict.fromkeys(problems))
 
 

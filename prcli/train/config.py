@@ -200,6 +200,34 @@ class TrainConfig(Strict):
         """The run's game as it was trained: its engine (or ``kitchen_engine``) and observation options."""
         return load_game(self.env, kitchen_engine=kitchen_engine or self.kitchen_engine, time_feature=self.time_feature)
 
+    def problems_with(self, game: Game) -> list[str]:
+        """What this config asks of ``game`` that the game lacks, each in one line (empty: none).
+
+        The checks a config cannot make alone: agent and action names, a shaping reward, an explosion
+        penalty to ramp. ``prcli train`` and ``prcli sweep`` make them before anything is written; the
+        trainer's hooks make the same ones again when they are built.
+        """
+        problems: list[str] = []
+        for name in self.learners or []:
+            try:
+                game.agent_index(name)
+            except PrcliError as e:
+                problems.append(f"learners: {e}")
+        if (action := self.ablation.fixed_adversary_action) is not None:
+            for j in range(game.num_agents):
+                try:
+                    game.action_index(j, action)
+                except PrcliError as e:
+                    problems.append(f"ablation.fixed_adversary_action: {e}")
+        if self.shaping > 0 and not game.has_shaping:
+            problems.append(f"shaping: game {game.name!r} has no shaping reward; set shaping: 0")
+        if (self.penalty_ramp_steps > 0 or self.penalty_ramp_start > 0) and game.explosion_penalty == 0:
+            problems.append(
+                f"penalty_ramp_steps: game {game.name!r} has no explosion penalty to ramp; "
+                "set penalty_ramp_steps: 0 and penalty_ramp_start: 0"
+            )
+        return problems
+
     def dr_prob_at(self, iteration: int) -> float:
         """The DR probability of (0-based) ``iteration`` under the schedule."""
         if self.dr_prob_final is None or self.iterations <= 1:
