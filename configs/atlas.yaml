@@ -11,7 +11,8 @@
 # cramped_room (148) and asymmetric_advantages (175), had barely begun on coordination_ring (24), and was 0
 # throughout on forced_coordination; as on Close-Pot-Far-Pot, where 242k did not converge and 1.2M did.
 # Rows: the task-only baseline and SBPR, the power regulariser that moves Table 4's teams (5 of 5 to two pots;
-# PRIM moves none, and PRIM with exact power costs ~horizon^2, 14x Close-Pot-Far-Pot's, here).
+# PRIM moves none, and PRIM with exact power costs ~horizon^2, 14x Close-Pot-Far-Pot's, here); and one SBPR row
+# at λ = 0.1 on forced_coordination, where SBPR at 0.25 never cooks (below).
 # Stochastic ground truth (the greedy chefs of these shared rooms often deadlock at 0: the pilot's determinised
 # task was 0 on 3 of 4 layouts) in the worker, with fewer episodes and rollouts than the tables' (5 x 16): its
 # cost grows with horizon^2.
@@ -76,6 +77,16 @@ rows:
   forced_coordination.sbpr:
     display: "forced_coordination: SBPR"
     method: sbpr
+    env: overcooked:forced_coordination
+  # forced_coordination at a lower λ (added 2026-12-21, ninth session): at p = λ = 0.25 SBPR's seed 0 never cooked
+  # (training task return <= 3.9 throughout; every soup needs a hand-over across the counter, and a partner
+  # that is the adversary a quarter of the time breaks it). By the PR objective at 0.25 that idle team even beats
+  # the baseline (0 against -48 stochastic), so this row asks what power regularisation buys where a team does
+  # cook: p = 0.1, otherwise the same procedure. Its PR objective is at its own λ.
+  forced_coordination.sbpr_p0.1:
+    display: "forced_coordination: SBPR (λ = 0.1)"
+    method: sbpr
+    lambda: 0.1
     env: overcooked:forced_coordination
   # counter_circuit_o_1order: the shaping anneals over the whole run, not its first fifth. With the other layouts'
   # 921,600 its baseline never cooked in 4.6M steps (seed 0, training task return <= 1.5 throughout; moved to

@@ -16,12 +16,15 @@ LAYOUTS = ("cramped_room", "asymmetric_advantages", "coordination_ring", "forced
 
 
 def test_the_atlas_grid_is_table_4s_procedure_scaled_to_the_horizon() -> None:
-    """5 layouts x (baseline, SBPR) x 3 seeds; every schedule of Table 4's 1.2M runs, in episodes, at T = 400.
+    """5 layouts x (baseline, SBPR) x 3 seeds, and SBPR at λ = 0.1 on forced_coordination; every schedule of Table
+    4's 1.2M runs, in episodes, at T = 400.
 
     counter_circuit_o_1order anneals the shaping over the whole run (configs/atlas.yaml says why).
     """
     sweep = load_sweep(ROOT / "configs" / "atlas.yaml")
-    assert len(sweep.runs) == 5 * 2 * 3
+    assert len(sweep.runs) == (5 * 2 + 1) * 3
+    lams = {(run.row.name, run.config.lam) for run in sweep.runs}
+    assert {x for x in lams if x[1] != 0.25} == {("forced_coordination.sbpr_p0.1", 0.1)}
     assert {run.config.env for run in sweep.runs} == {f"overcooked:{name}" for name in LAYOUTS}
     assert {run.row.method for run in sweep.runs} == {"baseline", "sbpr"}
     assert sweep.stochastic_eval is not None
@@ -49,5 +52,5 @@ def test_the_atlas_dry_run_lists_every_run_and_writes_nothing(tmp_path: Path, mo
     monkeypatch.chdir(tmp_path)
     result = CliRunner().invoke(app, ["sweep", str(ROOT / "configs" / "atlas.yaml"), "--dry-run"])
     assert result.exit_code == 0, result.output
-    assert sum(line.rstrip().endswith(": new") for line in result.output.splitlines()) == 30
+    assert sum(line.rstrip().endswith(": new") for line in result.output.splitlines()) == 33
     assert list(tmp_path.iterdir()) == []
