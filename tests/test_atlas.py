@@ -316,7 +316,7 @@ def test_the_table_and_the_figure_give_no_power_ratio_for_a_team_that_never_scor
         make_run(tmp_path, "cramped_room", "baseline", s, task=20.0, power=(3.0, 1.0), stochastic=(20.0, (4.0, 4.0), (2.0, 2.0)))
         make_run(tmp_path, "cramped_room", "sbpr", s, task=20.0, power=(1.0, 1.0), stochastic=(20.0, (2.0, 2.0), (1.0, 1.0)))
     a = build_atlas(tmp_path)
-    colour = {"baseline": "C0", "sbpr": "C1"}
+    colour = {"Task-only baseline": "C0", "SBPR": "C1"}
     titles = {}
     for game in ("forced_coordination", "cramped_room"):
         fig, ax = plt.subplots()
@@ -355,3 +355,28 @@ def test_a_stress_result_names_the_game_as_its_runs_load_it_even_where_that_is_n
     make_stress(tmp_path / "stress" / "mine.json", [run], "coin_division", {"random": (1, 3)})
     with pytest.raises(PrcliError, match="a stress result on 'coin_division' for row 'my_game.baseline'"):
         build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+
+
+def test_a_second_row_of_one_method_at_another_lambda_is_its_own_row_colour_and_objective(tmp_path: Path) -> None:
+    """forced_coordination's SBPR at λ = 0.1 beside SBPR at 0.25: its own λ, PR objective, ratio and colour."""
+    from prcli.report.atlas_plot import _colours, plot_atlas
+
+    make_run(tmp_path, "forced_coordination", "baseline", 0, task=200.0, power=(30.0, 10.0))
+    make_run(tmp_path, "forced_coordination", "sbpr", 0, task=0.0, power=(0.0, 0.0))
+    d = tmp_path / "forced_coordination.sbpr_p0.1__lam0.1__seed0"
+    d.mkdir()
+    info = {"sweep": "atlas", "row": "forced_coordination.sbpr_p0.1", "display": "forced_coordination: SBPR (λ = 0.1)"}
+    info |= {"method": "sbpr", "lambda": 0.1, "seed": 0, "game": "overcooked-forced_coordination"}
+    (d / "sweep_row.json").write_text(json.dumps(info))
+    (d / "eval.json").write_text(json.dumps(final_eval(100.0, (5.0, 5.0), 0.1, elapsed=5.0)))
+    a = build_atlas(tmp_path)
+    rows = {r.name: r for r in a.rows}
+    assert set(rows) == {"Task-only baseline", "SBPR", "SBPR (λ = 0.1)"}
+    low = rows["SBPR (λ = 0.1)"]
+    assert low.table.lam == 0.1 and low.team_pr.mean == pytest.approx(2 * 100.0 - 0.1 * 10.0)
+    assert low.power_ratio == pytest.approx(10.0 / 40.0) and rows["SBPR"].power_ratio is None  # that one never scores
+    colours = _colours(a)
+    assert colours["SBPR"] == "tab:orange" and colours["SBPR (λ = 0.1)"] not in {"tab:orange", "tab:blue"}
+    md = to_markdown(a)
+    assert "(λ = 0.1, λ = 0.25)" in md and "A row's PR objective is at its own λ" in md
+    assert plot_atlas(a, tmp_path / "atlas.png").read_bytes()[:4] == b"\x89PNG"

@@ -333,7 +333,7 @@ def _caption(a: Atlas) -> list[str]:
         "evaluation; in shared rooms greedy chefs often deadlock and score 0). Task: the mean over the agents; team PR",
         "objective: Σ over the agents of task − λ·power. Power / baseline: the row's mean team power over its layout's",
         "baseline's (— where there is no baseline or its power is 0; — (task 0) where the row never scores, so its",
-        "power is 0 trivially).",
+        "power is 0 trivially)." + (" A row's PR objective is at its own λ (the Method column names it)." if lams[1:] else ""),
         stoch,
         stress,
         *([a.measured] if a.measured else []),

@@ -21,17 +21,23 @@ from matplotlib.lines import Line2D  # noqa: E402
 from prcli.io import atomic_write_png  # noqa: E402
 from prcli.report.atlas import BASELINE, Atlas, AtlasRow, scores_nothing  # noqa: E402
 
-#: a method's colour: the same in every panel (others take the next of the cycle, in table order)
+#: a method's colour, for its first row name (e.g. "SBPR"); the same in every panel
 COLOURS = {"baseline": "tab:blue", "sbpr": "tab:orange", "prim": "tab:green"}
+#: other rows (another method, or the same method at another λ: "SBPR (λ = 0.1)") take the next, in table order
 SPARE = ("tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
 
 
 def _colours(a: Atlas) -> dict[str, str]:
-    out = dict(COLOURS)
+    """Each row name's colour (rows of the same name share it across layouts)."""
+    out: dict[str, str] = {}
+    taken: set[str] = set()
     spare = iter(SPARE)
     for r in a.rows:
-        if r.method not in out:
-            out[r.method] = next(spare, "black")
+        if r.name in out:
+            continue
+        own = COLOURS.get(r.method)
+        out[r.name] = own if own is not None and own not in taken else next(spare, "black")
+        taken.add(out[r.name])
     return out
 
 
@@ -39,7 +45,7 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
     base = next((r for r in rows if r.method == BASELINE and r.stochastic_power is not None), None)
     notes = []
     for r in rows:
-        c = colour[r.method]
+        c = colour[r.name]
         t = r.table
         if t.team_power is not None:
             ax.scatter([t.team_power.mean], [t.task.mean], s=70, facecolors="none", edgecolors=c, linewidths=1.5, zorder=3)
@@ -83,8 +89,7 @@ def plot_atlas(a: Atlas, path: Path) -> Path:
         _panel(axes[i // cols][i % cols], [r for r in a.rows if r.game == game], colour)
     for j in range(len(games), nrows * cols):
         axes[j // cols][j % cols].axis("off")
-    names = {r.method: r.name for r in a.rows}
-    handles = [Line2D([], [], marker="o", ls="", color=c, ms=8, label=names[m]) for m, c in colour.items() if m in names]
+    handles = [Line2D([], [], marker="o", ls="", color=c, ms=8, label=name) for name, c in colour.items()]
     handles += [
         Line2D([], [], marker="o", ls="", color="0.3", ms=4, alpha=0.5, label="one seed (stochastic)"),
         Line2D([], [], marker="o", ls="", color="0.3", ms=8, label="mean; whisker: [cross-fit, plug-in]"),
