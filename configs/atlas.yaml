@@ -24,7 +24,7 @@
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --dry-run
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --workers 2 --export-dir ../main/results/sweeps/atlas --git-commit
 #   prcli stress RUN_seed0 RUN_seed1 RUN_seed2 --stochastic --drawn-time-only --fault random --fault frozen --fault adversarial \
-#       --fault adversarial_2 --episodes 20 --seed 0 --out results/stress/atlas/<layout>__<method>.json   (per row)
+#       --fault adversarial_2 --episodes 20 --seed 0 --out results/stress/atlas/<layout>__<row>.json   (per row: baseline, sbpr, sbpr_p0.1)
 #   prcli atlas results/sweeps/atlas --stress results/stress/atlas --figure results/figures/atlas.png
 name: atlas
 export_dir: results/sweeps/atlas
