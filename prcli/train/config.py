@@ -204,8 +204,8 @@ class TrainConfig(Strict):
         """What this config asks of ``game`` that the game lacks, each in one line (empty: none).
 
         The checks a config cannot make alone: agent and action names, a shaping reward, an explosion
-        penalty to ramp. ``prcli train`` and ``prcli sweep`` make them before anything is written; the
-        trainer's hooks make the same ones again when they are built.
+        penalty to ramp. ``prcli train`` and ``prcli sweep`` make them before anything is written, and the
+        trainer once at construction; the shaping and penalty hooks keep only their own class guards.
         """
         problems: list[str] = []
         for name in self.learners or []:

@@ -80,6 +80,8 @@ class AlternatingTrainer:
         self.cfg, self.run_dir, self.progress = config, Path(run_dir), progress
         self.layout = RunDir(self.run_dir)
         self.game: Game = config.load_game()
+        if problems := config.problems_with(self.game):  # the one check of the config against its game
+            raise PrcliError("; ".join(problems))
         seed_everything(config.seed)
         torch.set_num_threads(config.threads)
         self.learners = self._learners()
@@ -140,9 +142,6 @@ class AlternatingTrainer:
     def _ego_hooks(self, ego: int, adversaries: dict[int, Actor], value: ValueFn) -> tuple[ActionHook | None, RewardHook | None]:
         """The method's hooks for ``ego``, plus the game-level training rewards (shaping, penalty ramp)."""
         cfg, game = self.cfg, self.game
-        if cfg.ablation.fixed_adversary_action is not None:
-            for j in self.game.coplayers(ego):  # fail at construction, naming the bad action
-                game.action_index(j, cfg.ablation.fixed_adversary_action)
         actors = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
         ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng, actors)
         action_hook, method_reward = self.method.hooks(ctx)
