@@ -160,6 +160,10 @@ def test_the_csv_holds_means_and_stds_over_seeds_ratios_and_the_loss_under_fault
         "random+frozen+adversarial",
     )
     assert rows["cramped_room.baseline"]["stress_drop_mean"] == ""
+    # the PR objective's gain over the baseline at the row's λ (here the same λ: the difference of the means)
+    for how, col in (("", "team_pr_objective"), ("_stochastic", "team_pr_objective_stochastic")):
+        assert float(rows["cramped_room.sbpr"][f"baseline_pr_objective{how}_mean"]) == pytest.approx(base[col][0])
+        assert float(rows["cramped_room.sbpr"][f"pr_objective_gain{how}"]) == pytest.approx(sbpr[col][0] - base[col][0])
 
 
 def test_the_markdown_puts_the_stochastic_columns_first_and_rounds_as_prcli_table(tmp_path: Path) -> None:
@@ -190,7 +194,9 @@ def test_missing_files_give_dashes_and_the_caption_counts_them(tmp_path: Path) -
     # the baseline row's stochastic cells are over its one seed that has one
     assert "| forced_coordination | Task-only baseline | 2 (1 stoch.) | 10.0 ± 0.0 | 4.0 ± 0.0 | [2.0, 6.0] |" in md
     # no stochastic file at all: dashes; the determinised row scores nothing, so no determinised ratio
-    sbpr = "| forced_coordination | SBPR | 1 (0 stoch.) |" + " — |" * 6 + " 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — (task 0) |"
+    # (the baseline also scores 0, so by the PR objective the two tie)
+    sbpr = "| forced_coordination | SBPR | 1 (0 stoch.) |" + " — |" * 7
+    sbpr += " 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | +0.0 | — (task 0) |"
     assert sbpr in md
     # a layout without a baseline: no ratios
     rows = rows_of(to_csv(atlas))
@@ -327,13 +333,16 @@ def test_the_table_and_the_figure_give_no_power_ratio_for_a_team_that_never_scor
     assert titles["cramped_room"] == "cramped_room\nSBPR: power ×0.50"
     # the table shares the rule: no ratio either way (its power 0 is trivial), and the CSV leaves them empty
     md, rows = to_markdown(a), rows_of(to_csv(a))
-    assert "| forced_coordination | SBPR | 2 | 0.0 ± 0.0 | 0.0 ± 0.0 | [0.0, 0.0] | 0.0 ± 0.0 | — (task 0) | — |" in md
+    assert "| forced_coordination | SBPR | 2 | 0.0 ± 0.0 | 0.0 ± 0.0 | [0.0, 0.0] | 0.0 ± 0.0 | -396.2 | — (task 0) | — |" in md
     compact = to_compact_markdown(a)
-    assert "| forced_coordination, SBPR | 2 | 0 ± 0 / 0 ± 0 | 0 ± 0 [0, 0] | 0 ± 0 | 0 ± 0 / 0 ± 0 | — (task 0) | — |" in compact
-    assert "| cramped_room, SBPR | 2 | 20 ± 0 / 20 ± 0 | 3 ± 0 [2, 4] | 2 ± 0 | 39 ± 0 / 40 ± 0 | 0.50 / 0.50 | — |" in compact
+    idle = "| forced_coordination, SBPR | 2 | 0 ± 0 / 0 ± 0 | 0 ± 0 [0, 0] | 0 ± 0 | 0 ± 0 / 0 ± 0 |"
+    idle += " -396 / -398 | — (task 0) | — |"
+    assert idle in compact
+    sbpr = "| cramped_room, SBPR | 2 | 20 ± 0 / 20 ± 0 | 3 ± 0 [2, 4] | 2 ± 0 | 39 ± 0 / 40 ± 0 | +1 / +0 | 0.50 / 0.50 | — |"
+    assert sbpr in compact
     assert "| cramped_room, Task-only baseline | 2 |" in compact and "| ref. |" in compact
     (line,) = [x for x in md.splitlines() if x.startswith("| forced_coordination | SBPR |")]
-    assert line.endswith("| 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | — (task 0) |")
+    assert line.endswith("| 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | -398.2 | — (task 0) |")
     assert rows["forced_coordination.sbpr"]["power_ratio"] == rows["forced_coordination.sbpr"]["power_ratio_stochastic"] == ""
     assert float(rows["cramped_room.sbpr"]["power_ratio"]) == pytest.approx(0.5)
 
@@ -375,6 +384,10 @@ def test_a_second_row_of_one_method_at_another_lambda_is_its_own_row_colour_and_
     low = rows["SBPR (λ = 0.1)"]
     assert low.table.lam == 0.1 and low.team_pr.mean == pytest.approx(2 * 100.0 - 0.1 * 10.0)
     assert low.power_ratio == pytest.approx(10.0 / 40.0) and rows["SBPR"].power_ratio is None  # that one never scores
+    # each row's PR objective against the baseline's re-scored at the row's λ: 2·200 − λ·40
+    assert low.baseline_pr is not None and low.baseline_pr.mean == pytest.approx(400.0 - 0.1 * 40.0)
+    assert low.pr_gain == pytest.approx(199.0 - 396.0) and rows["SBPR"].pr_gain == pytest.approx(0.0 - 390.0)
+    assert rows["Task-only baseline"].pr_gain == pytest.approx(0.0)
     colours = _colours(a)
     assert colours["SBPR"] == "tab:orange" and colours["SBPR (λ = 0.1)"] not in {"tab:orange", "tab:blue"}
     md = to_markdown(a)

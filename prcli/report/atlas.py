@@ -11,6 +11,8 @@ seeds (``numpy.std``, ddof = 0) of
   PR objective (each agent's task − λ·power, summed over the agents);
 - each method's team power over its layout's baseline row's (ratio of the means), both ways; none for a
   regularised row whose task is 0 (a team that never scores has power 0 trivially: a ratio would mislead);
+- each regularised row's PR objective gain: its team PR objective minus the baseline's re-scored at the
+  row's λ (per baseline seed Σ task − λ·team power), both ways: whether regularising won by its own measure;
 - with ``prcli stress --out`` results, the mean loss under faults: the mean over fault models and egos of
   the ``drop`` (fault-free − faulted return) mean.
 
@@ -69,6 +71,27 @@ class AtlasRow:
     power_ratio: float | None  # determinised team power mean over the layout's baseline's
     stochastic_power_ratio: float | None
     stress: StressCell | None
+    #: per seed, (Σ over agents of the task, team power): determinised, and stochastic (mid-point power)
+    team_seeds: tuple[tuple[float, float], ...] = ()
+    stochastic_team_seeds: tuple[tuple[float, float], ...] = ()
+    #: the layout's baseline's team PR objective re-scored at this row's λ (None without a single baseline)
+    baseline_pr: Stat | None = None
+    baseline_stochastic_pr: Stat | None = None
+
+    def rescored(self, lam: float, *, stochastic: bool) -> Stat | None:
+        """This row's team PR objective at another ``lam``, per seed Σ task − lam · team power (None without seeds)."""
+        seeds = self.stochastic_team_seeds if stochastic else self.team_seeds
+        return Stat.of([t - lam * p for t, p in seeds]) if seeds else None
+
+    @property
+    def pr_gain(self) -> float | None:
+        """Determinised team PR objective minus the baseline's at this row's λ (difference of the means)."""
+        return None if self.baseline_pr is None else self.team_pr.mean - self.baseline_pr.mean
+
+    @property
+    def stochastic_pr_gain(self) -> float | None:
+        base, own = self.baseline_stochastic_pr, self.stochastic_pr
+        return None if base is None or own is None else own.mean - base.mean
 
     @property
     def layout(self) -> str:
@@ -98,19 +121,20 @@ def _method(group: RowRuns) -> str:
 
 def _stochastic_seeds(
     group: RowRuns, agents: tuple[str, ...], lam: float
-) -> tuple[Stat | None, Stat | None, tuple[tuple[float, float], ...]]:
-    """Per seed with ``eval_stochastic.json``: the team's mid-point power, PR objective and (power, task) point.
+) -> tuple[Stat | None, Stat | None, tuple[tuple[float, float], ...], tuple[tuple[float, float], ...]]:
+    """Per seed with ``eval_stochastic.json``: team mid-point power, PR objective, (power, task), (Σ task, power).
 
     The files' keys were checked by ``build_table``.
     """
     found = [r.stochastic for r in group.runs if r.final is not None and r.stochastic]
     if not found:
-        return None, None, ()
+        return None, None, (), ()
     mids = [sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents) for st in found]
     tasks = [[float(st["task_reward"][a]["mean"]) for a in agents] for st in found]
     pr = Stat.of([sum(t) - lam * m for t, m in zip(tasks, mids, strict=True)])
     points = tuple((float(m), float(np.mean(t))) for m, t in zip(mids, tasks, strict=True))
-    return Stat.of(mids), pr, points
+    team = tuple((float(sum(t)), float(m)) for t, m in zip(tasks, mids, strict=True))
+    return Stat.of(mids), pr, points, team
 
 
 def scores_nothing(task: Stat | None) -> bool:
@@ -191,11 +215,15 @@ def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell])
     rows = []
     for group, trow in zip(finished, table.rows, strict=True):
         finals = [r.final for r in group.runs if r.final is not None]
-        power, pr, points = _stochastic_seeds(group, table.agents, trow.lam)
-        team_pr = Stat.of([sum(float(f["pr_objective"][a]) for a in table.agents) for f in finals])
+        power, pr, points, stochastic_team = _stochastic_seeds(group, table.agents, trow.lam)
+        team_pr_seeds = [sum(float(f["pr_objective"][a]) for a in table.agents) for f in finals]
+        team_pr = Stat.of(team_pr_seeds)
+        powers = [sum(float(f["power"][a]) for a in table.agents) for f in finals]
+        team = tuple((pr + trow.lam * p, p) for pr, p in zip(team_pr_seeds, powers, strict=True))  # Σ task = Σ PR + λ·power
         name = trow.display.removeprefix(f"{game.removeprefix(OVERCOOKED)}: ")
         cell = stress.get((game, group.row))
-        rows.append(AtlasRow(game, _method(group), name, trow, power, points, pr, team_pr, None, None, cell))
+        row = AtlasRow(game, _method(group), name, trow, power, points, pr, team_pr, None, None, cell, team, stochastic_team)
+        rows.append(row)
     base = [r for r in rows if r.method == BASELINE]
     if len(base) != 1:  # no baseline, or several (then which one is the reference is not ours to guess)
         return rows
@@ -205,7 +233,10 @@ def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell])
         regularised = r.method != BASELINE  # the reference's own ratio is 1 whatever it scores
         task, st = (r.table.task, r.table.stochastic) if regularised else (None, None)
         ratio, st_ratio = _ratio(r.table.team_power, ref[0], task), _ratio(r.stochastic_power, ref[1], st.task if st else None)
-        out.append(replace(r, power_ratio=ratio, stochastic_power_ratio=st_ratio))
+        lam = r.table.lam
+        rescored = base[0].rescored(lam, stochastic=False), base[0].rescored(lam, stochastic=True)
+        r = replace(r, power_ratio=ratio, stochastic_power_ratio=st_ratio)
+        out.append(replace(r, baseline_pr=rescored[0], baseline_stochastic_pr=rescored[1]))
     return out
 
 
@@ -239,11 +270,13 @@ HEADERS = (
     "Team power (stoch.)",
     "[cross-fit, plug-in]",
     "Team PR obj. (stoch.)",
+    "PR obj. gain (stoch.)",
     "Power / baseline (stoch.)",
     "Loss under faults",
     "Task (det.)",
     "Team power (det.)",
     "Team PR obj. (det.)",
+    "PR obj. gain (det.)",
     "Power / baseline (det.)",
 )
 
@@ -261,6 +294,13 @@ def _ratio_text(x: float | None, r: AtlasRow, task: Stat | None) -> str:
     if x is None:
         return TASK_ZERO if r.method != BASELINE and scores_nothing(task) else MISSING
     return "1 (ref.)" if r.method == BASELINE else f"{x:.2f}"
+
+
+def _gain_text(gain: float | None, r: AtlasRow, decimals: int = 1) -> str:
+    """A row's PR objective gain over its baseline at the row's λ: ref. on the baseline, — without one."""
+    if r.method == BASELINE and r.baseline_pr is not None:
+        return "ref."
+    return MISSING if gain is None else f"{gain:+,.{decimals}f}"
 
 
 def _seeds_text(r: AtlasRow) -> str:
@@ -287,11 +327,13 @@ def _cells(r: AtlasRow) -> list[str]:
         plus_minus(r.stochastic_power, 1),
         _bracket(r),
         plus_minus(r.stochastic_pr, 1),
+        _gain_text(r.stochastic_pr_gain, r),
         _ratio_text(r.stochastic_power_ratio, r, t.stochastic.task if t.stochastic else None),
         _stress_text(r),
         plus_minus(t.task, 1),
         plus_minus(t.team_power, 1),
         plus_minus(r.team_pr, 1),
+        _gain_text(r.pr_gain, r),
         _ratio_text(r.power_ratio, r, t.task),
     ]
 
@@ -333,7 +375,9 @@ def _caption(a: Atlas) -> list[str]:
         "evaluation; in shared rooms greedy chefs often deadlock and score 0). Task: the mean over the agents; team PR",
         "objective: Σ over the agents of task − λ·power. Power / baseline: the row's mean team power over its layout's",
         "baseline's (— where there is no baseline or its power is 0; — (task 0) where the row never scores, so its",
-        "power is 0 trivially)." + (" A row's PR objective is at its own λ (the Method column names it)." if lams[1:] else ""),
+        "power is 0 trivially). PR obj. gain: the row's team PR objective minus its layout's baseline's re-scored at the",
+        "row's λ (per baseline seed Σ task − λ·team power; a difference of means): above 0, regularising won by its own",
+        "measure." + (" A row's PR objective is at its own λ (the Method column names it)." if lams[1:] else ""),
         stoch,
         stress,
         *([a.measured] if a.measured else []),
@@ -355,6 +399,7 @@ COMPACT_HEADERS = (
     "team power, stochastic [cross-fit, plug-in]",
     "team power, det.",
     "team PR obj. stoch. / det.",
+    "PR obj. − baseline's at λ, stoch. / det.",
     "power / baseline, stoch. / det.",
     "loss under faults (share)",
 )
@@ -375,6 +420,8 @@ def _compact_cells(r: AtlasRow) -> list[str]:
     t, st = r.table, r.table.stochastic
     power = _short(r.stochastic_power) + (f" [{sum(st.power_low):,.0f}, {sum(st.power_high):,.0f}]" if st else "")
     ratios = (_short_ratio(r.stochastic_power_ratio, r, st.task if st else None), _short_ratio(r.power_ratio, r, t.task))
+    gains = _gain_text(r.stochastic_pr_gain, r, 0), _gain_text(r.pr_gain, r, 0)
+    gain = gains[1] if gains[1] == "ref." else " / ".join(gains)
     return [
         f"{r.layout}, {r.name}",
         _seeds_text(r),
@@ -382,6 +429,7 @@ def _compact_cells(r: AtlasRow) -> list[str]:
         power,
         _short(t.team_power),
         f"{_short(r.stochastic_pr)} / {_short(r.team_pr)}",
+        gain,
         ratios[0] if r.method == BASELINE or ratios[0] == ratios[1] == TASK_ZERO else " / ".join(ratios),
         _stress_text(r),
     ]
@@ -391,7 +439,8 @@ def to_compact_markdown(a: Atlas) -> str:
     """The atlas in one screen's width (``atlas_compact.md``, the REPORT's table): the same cells as ``atlas.md``, rounded."""
     lines = [
         f"Regenerate with `{a.command}` (`atlas_compact.md`; the full table and its caption: `atlas.md`). Whole numbers,",
-        "mean ± std over seeds where a row has several; power / baseline and the loss under faults as in `atlas.md`.",
+        "mean ± std over seeds where a row has several; the PR objective's gain over the baseline re-scored at the row's λ,",
+        "power / baseline and the loss under faults as in `atlas.md`.",
         "",
         "| " + " | ".join(COMPACT_HEADERS) + " |",
         "|" + "---|" * len(COMPACT_HEADERS),
@@ -404,6 +453,10 @@ def _nums(s: Stat | None) -> list[float | str]:
     return ["", ""] if s is None else [s.mean, s.std]
 
 
+def _opt(x: float | None) -> float | str:
+    return "" if x is None else x
+
+
 def to_csv(a: Atlas) -> str:
     """Full-precision numbers, one line per row; empty where the markdown has —."""
     header = ["game", "layout", "row", "method", "name", "lambda", "seeds", "stochastic_seeds"]
@@ -411,7 +464,9 @@ def to_csv(a: Atlas) -> str:
     header += ["team_power_crossfit_mean", "team_power_plugin_mean", "team_pr_objective_stochastic_mean"]
     header += ["team_pr_objective_stochastic_std", "power_ratio_stochastic", "stress_drop_mean", "stress_fault_free_mean"]
     header += ["stress_runs", "stress_faults"]
+    header += ["baseline_pr_objective_stochastic_mean", "pr_objective_gain_stochastic"]
     header += [f"{c}_{s}" for c in ("task", "team_power", "team_pr_objective") for s in ("mean", "std")] + ["power_ratio"]
+    header += ["baseline_pr_objective_mean", "pr_objective_gain"]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -425,10 +480,12 @@ def to_csv(a: Atlas) -> str:
             + _nums(r.stochastic_pr)
             + ["" if r.stochastic_power_ratio is None else r.stochastic_power_ratio]
             + ([sc.drop, sc.fault_free, sc.runs, "+".join(sc.faults)] if sc else ["", "", "", ""])
+            + [_opt(r.baseline_stochastic_pr.mean if r.baseline_stochastic_pr else None), _opt(r.stochastic_pr_gain)]
             + _nums(t.task)
             + _nums(t.team_power)
             + _nums(r.team_pr)
             + ["" if r.power_ratio is None else r.power_ratio]
+            + [_opt(r.baseline_pr.mean if r.baseline_pr else None), _opt(r.pr_gain)]
         )
     return buf.getvalue()
 
