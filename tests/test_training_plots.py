@@ -91,12 +91,46 @@ def test_plot_curves_cli_writes_a_png(tmp_path: Path) -> None:
     assert not list(out.parent.glob(".*"))  # no temporary files left
 
 
+def test_the_training_task_return_curve_and_the_csv_beside_every_figure(tmp_path: Path) -> None:
+    """``--metric task_return`` reads every iteration's train/task_return; the CSV holds the figure's means and stds."""
+    import csv
+
+    runs = tmp_path / "runs"
+    for seed, returns in enumerate([[1.0, 4.0, 10.0], [3.0, 8.0]]):  # seed 1 stopped an iteration early
+        d = make_curve_run(runs, "sbpr", seed, [0.0])
+        lines = [
+            {"iteration": k + 1, **{f"train/steps/{a}": 100 * (k + 1) for a in AGENTS}}
+            | {"train/task_return/player_0": r, "train/task_return/player_1": 2 * r}
+            for k, r in enumerate(returns)
+        ]
+        (d / "metrics.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    out = tmp_path / "fig" / "task.png"
+    result = runner.invoke(app, ["plot", "curves", str(runs), "--metric", "task_return", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    rows = list(csv.DictReader(out.with_suffix(".csv").open()))
+    p1 = [(int(r["env_steps"]), float(r["mean"]), float(r["std"]), int(r["seeds_with_value"])) for r in rows[3:]]
+    assert {r["agent"] for r in rows[:3]} == {"player_0"} and {r["agent"] for r in rows[3:]} == {"player_1"}
+    assert p1 == [(100, 4.0, 2.0, 2), (200, 12.0, 4.0, 2), (300, 20.0, 0.0, 1)]
+    assert {r["seeds"] for r in rows} == {"2"} and {r["row"] for r in rows} == {"sbpr"}
+    # the PR objective's figure (the default) has its CSV too; an unknown metric is one line, exit 2, nothing written
+    make_curve_run(tmp_path / "evaluated", "prim", 0, [1.0, 2.0])
+    result = runner.invoke(app, ["plot", "curves", str(tmp_path / "evaluated"), "--out", str(tmp_path / "pr.png")])
+    assert result.exit_code == 0, result.output
+    want = ["prim,PRIM,player_0,1000,1.0,0.0,1,1", "prim,PRIM,player_0,2000,2.0,0.0,1,1"]
+    assert (tmp_path / "pr.csv").read_text().splitlines()[1:3] == want
+    bad = runner.invoke(app, ["plot", "curves", str(runs), "--metric", "power", "--out", str(tmp_path / "x.png")])
+    assert bad.exit_code == 2 and "unknown metric 'power'; expected one of ['pr_objective', 'task_return']" in bad.stderr
+    assert not (tmp_path / "x.png").exists() and not (tmp_path / "x.csv").exists()
+
+
 def test_plot_curves_default_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     make_curve_run(tmp_path / "runs", "prim", 0, [1.0, 2.0])
     monkeypatch.chdir(tmp_path)
     result = runner.invoke(app, ["plot", "curves", "runs", "--rows", "prim"])
     assert result.exit_code == 0, result.output
     assert (tmp_path / "results" / "figures" / "close_pot_far_pot_curves_prim.png").is_file()
+    assert (tmp_path / "results" / "figures" / "close_pot_far_pot_curves_prim.csv").is_file()
 
 
 @pytest.mark.parametrize(

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 import typer
 
 from prcli.cli.common import ForceOpt, console, print_table
-from prcli.errors import PrcliError
+from prcli.errors import PrcliError, unknown_choice
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -353,21 +353,31 @@ def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> t
 def plot_curves_cmd(
     results_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (or any directory of runs of one game).")],
     rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
-    out: Annotated[Path | None, typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png).")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png, or _task_return); its CSV beside it."),
+    ] = None,
     game_name: Annotated[str | None, typer.Option("--game", help="The game to draw when the directory holds several.")] = None,
+    metric: Annotated[
+        str,
+        typer.Option(help="pr_objective (the ground-truth evaluations) or task_return (every iteration's training episodes)."),
+    ] = "pr_objective",
     force: ForceOpt = False,
 ) -> None:
-    """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c)."""
+    """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c); a CSV beside it."""
     from prcli.io import no_clobber, wrote
     from prcli.report.run_index import find_runs, group_rows
-    from prcli.report.training_plots import plot_curves, select_rows
+    from prcli.report.training_plots import METRICS, plot_curves, select_rows
 
+    if metric not in METRICS:  # before any run is read
+        raise unknown_choice("metric", metric, METRICS)
     game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, game_name)
     chosen = select_rows(groups, rows)
-    suffix = "_" + "-".join(g.row for g in chosen) if rows else ""
+    suffix = ("_task_return" if metric == "task_return" else "_curves") + ("_" + "-".join(g.row for g in chosen) if rows else "")
     with no_clobber(force):
-        path = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}_curves{suffix}.png")
-    console.print(wrote(path), highlight=False)
+        paths = plot_curves(game, chosen, out if out is not None else Path("results/figures") / f"{game}{suffix}.png", metric)
+    for path in paths:
+        console.print(wrote(path), highlight=False)
 
 
 def plot_adversary_cmd(

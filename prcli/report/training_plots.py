@@ -1,11 +1,16 @@
 """Training curves (Fig 4a/4b, 5a-c): each agent's PR objective vs environment steps, mean ± std over seeds.
 
-The points are the ground-truth evaluations in each run's ``metrics.jsonl`` (every ``eval_every``
-iterations), plus the final ``eval.json`` of a run that stopped between them (a time budget).
+The points of the PR objective (``METRICS["pr_objective"]``) are the ground-truth evaluations in each run's
+``metrics.jsonl`` (every ``eval_every`` iterations), plus the final ``eval.json`` of a run that stopped between
+them (a time budget). Those of the training task return (``"task_return"``) are every iteration's
+``train/task_return/<agent>``: the mean task reward (no shaping, no intrinsic reward) of the ego's training
+episodes that ended in that iteration. Each figure has its numbers beside it in a CSV (``curves_csv``).
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -19,8 +24,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import EngFormatter  # noqa: E402
 
-from prcli.errors import PrcliError, plural  # noqa: E402
-from prcli.io import atomic_write  # noqa: E402
+from prcli.errors import PrcliError, plural, unknown_choice  # noqa: E402
+from prcli.io import atomic_write, atomic_write_text  # noqa: E402
 from prcli.report.run_index import RowRuns, RunRecord  # noqa: E402
 from prcli.train.rundir import RunDir
 
@@ -32,7 +37,8 @@ class Curve:
     steps: np.ndarray
     mean: np.ndarray
     std: np.ndarray
-    seeds: int
+    seeds: int  # the row's seeds
+    counts: np.ndarray  # at each step count, how many of them have a value there
 
 
 def metric_rows(record: RunRecord) -> list[dict[str, Any]]:
@@ -49,9 +55,25 @@ def metric_rows(record: RunRecord) -> list[dict[str, Any]]:
     return rows
 
 
-def run_points(record: RunRecord) -> dict[str, list[tuple[int, float]]]:
-    """``agent -> [(env steps of that agent, PR objective)]`` from one run's evaluations, in order."""
+#: what ``prcli plot curves --metric`` can draw: name -> (y-axis label, title's words)
+METRICS = {
+    "pr_objective": ("PR objective  U_task − λ·power", "PR objective during training"),
+    "task_return": ("training task return (per episode)", "task return of the training episodes"),
+}
+TASK_RETURN = "train/task_return/"
+
+
+def run_points(record: RunRecord, metric: str = "pr_objective") -> dict[str, list[tuple[int, float]]]:
+    """``agent -> [(env steps of that agent, value)]`` from one run's ``metrics.jsonl``, in order (see ``METRICS``)."""
     points: dict[str, list[tuple[int, float]]] = {}
+    if metric == "task_return":
+        for row in metric_rows(record):
+            for key, value in row.items():
+                agent = key.removeprefix(TASK_RETURN)
+                steps = row.get(f"train/steps/{agent}")
+                if key.startswith(TASK_RETURN) and steps is not None and value is not None:
+                    points.setdefault(agent, []).append((int(steps), float(value)))
+        return points
     for row in metric_rows(record):
         ev = row.get("eval")
         if not isinstance(ev, dict):
@@ -70,18 +92,19 @@ def run_points(record: RunRecord) -> dict[str, list[tuple[int, float]]]:
     return points
 
 
-def row_curves(group: RowRuns) -> dict[str, Curve]:
-    """Per agent, the mean and std over seeds at every step count some seed was evaluated at."""
+def row_curves(group: RowRuns, metric: str = "pr_objective") -> dict[str, Curve]:
+    """Per agent, the mean and std over seeds at every step count some seed has a value at."""
     by_agent: dict[str, dict[int, list[float]]] = {}
     for record in group.runs:
-        for agent, pts in run_points(record).items():
+        for agent, pts in run_points(record, metric).items():
             for steps, value in pts:
                 by_agent.setdefault(agent, {}).setdefault(steps, []).append(value)
     out = {}
     for agent, table in by_agent.items():
         xs = sorted(table)
         vals = [np.asarray(table[x]) for x in xs]
-        out[agent] = Curve(np.asarray(xs), np.array([v.mean() for v in vals]), np.array([v.std() for v in vals]), len(group.runs))
+        mean, std = np.array([v.mean() for v in vals]), np.array([v.std() for v in vals])
+        out[agent] = Curve(np.asarray(xs), mean, std, len(group.runs), np.array([len(v) for v in vals]))
     return out
 
 
@@ -97,21 +120,43 @@ def select_rows(groups: list[RowRuns], rows: list[str] | None) -> list[RowRuns]:
     return [known[n] for n in dict.fromkeys(names)]
 
 
-def curves_title(game: str, groups: Sequence[RowRuns]) -> str:
-    """The training-curves figure's title: the game, the λ(s) and over how many seeds each row's mean is."""
+def curves_title(game: str, groups: Sequence[RowRuns], metric: str = "pr_objective") -> str:
+    """The training-curves figure's title: the game, the metric, the λ(s) and over how many seeds each row's mean is."""
     lams = sorted({g.lam for g in groups if g.lam is not None})
     lam_text = ", ".join(f"{x:g}" for x in lams) or "?"
     seeds = sorted({len(g.runs) for g in groups})
     over = "/".join(map(str, seeds)) + (" seed" if seeds == [1] else " seeds")
-    return f"{game}: PR objective during training (λ = {lam_text}); mean ± std over {over}"
+    return f"{game}: {METRICS[metric][1]} (λ = {lam_text}); mean ± std over {over}"
 
 
-def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
-    """One panel per agent, one line per row with a ±1 std band; written atomically as PNG."""
-    curves = {g.row: row_curves(g) for g in groups}
-    agents = list(dict.fromkeys(a for c in curves.values() for a in c))
-    if not agents:
+def all_curves(game: str, groups: list[RowRuns], metric: str = "pr_objective") -> dict[str, dict[str, Curve]]:
+    """``row -> agent -> Curve`` of ``metric`` (``PrcliError`` for an unknown metric or where no run has a value)."""
+    if metric not in METRICS:
+        raise unknown_choice("metric", metric, METRICS)
+    curves = {g.row: row_curves(g, metric) for g in groups}
+    if not any(curves.values()):
+        if metric == "task_return":
+            raise PrcliError(f"no {TASK_RETURN}<agent> values in the runs of {game}'s metrics.jsonl")
         raise PrcliError(f"no evaluations in the runs of {game} (metrics.jsonl 'eval' rows); train longer or lower eval_every")
+    return curves
+
+
+def curves_csv(groups: list[RowRuns], curves: dict[str, dict[str, Curve]]) -> str:
+    """The figure's numbers: one line per row × agent × step count (mean and std over the ``seeds`` that have it)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["row", "display", "agent", "env_steps", "mean", "std", "seeds_with_value", "seeds"])
+    for g in groups:
+        for agent, c in curves[g.row].items():
+            for x, m, sd, n in zip(c.steps, c.mean, c.std, c.counts, strict=True):
+                w.writerow([g.row, g.display, agent, int(x), float(m), float(sd), int(n), c.seeds])
+    return buf.getvalue()
+
+
+def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_objective") -> list[Path]:
+    """One panel per agent, one line per row with a ±1 std band: the PNG and its numbers (same stem, ``.csv``), atomically."""
+    curves = all_curves(game, groups, metric)
+    agents = list(dict.fromkeys(a for c in curves.values() for a in c))
     fig, axes = plt.subplots(1, len(agents), figsize=(5.4 * len(agents), 4.3), squeeze=False, sharey=True)
     for k, (ax, agent) in enumerate(zip(axes[0], agents, strict=True)):
         for i, g in enumerate(groups):
@@ -125,14 +170,15 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path) -> Path:
         ax.set_xlabel(f"environment steps of {agent}")
         ax.xaxis.set_major_formatter(EngFormatter(sep=""))
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("PR objective  U_task − λ·power")
-    fig.suptitle(curves_title(game, groups), fontsize=11)
+    axes[0][0].set_ylabel(METRICS[metric][0])
+    fig.suptitle(curves_title(game, groups, metric), fontsize=11)
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(labels) - 1) // 3), 1, 1))
+    written = [atomic_write_text(path.with_suffix(".csv"), curves_csv(groups, curves))]  # first: a refusal leaves no figure
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     plt.close(fig)
-    return path
+    return [path, *written]
 
 
 def probe_points(record: RunRecord, probe: str) -> dict[str, list[tuple[int, float]]]:
