@@ -124,6 +124,20 @@ def test_the_training_task_return_curve_and_the_csv_beside_every_figure(tmp_path
     assert not (tmp_path / "x.png").exists() and not (tmp_path / "x.csv").exists()
 
 
+def test_plot_curves_reads_several_directories_and_counts_a_run_named_twice_once(tmp_path: Path) -> None:
+    make_curve_run(tmp_path / "a", "prim", 0, [1.0, 2.0])
+    make_curve_run(tmp_path / "b", "prim", 1, [3.0, 6.0])
+    out = tmp_path / "both.png"
+    args = ["plot", "curves", str(tmp_path / "a"), str(tmp_path / "b"), str(tmp_path / "a"), "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    first = out.with_suffix(".csv").read_text().splitlines()[1]
+    assert first == "prim,PRIM,player_0,1000,2.0,1.0,2,2"  # mean and std of 1 and 3, over both seeds
+    make_curve_run(tmp_path / "c", "prim", 1, [0.0])  # seed 1 again, from another directory
+    again = runner.invoke(app, ["plot", "curves", str(tmp_path / "b"), str(tmp_path / "c"), "--out", str(tmp_path / "x.png")])
+    assert again.exit_code == 2 and "several runs with seed 1" in again.stderr
+
+
 def test_plot_curves_default_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     make_curve_run(tmp_path / "runs", "prim", 0, [1.0, 2.0])
     monkeypatch.chdir(tmp_path)

@@ -351,7 +351,9 @@ def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> t
 
 
 def plot_curves_cmd(
-    results_dir: Annotated[Path, typer.Argument(help="A sweep's runs directory (or any directory of runs of one game).")],
+    results_dirs: Annotated[
+        list[Path], typer.Argument(help="A sweep's runs directory, or several directories of runs (each searched recursively).")
+    ],
     rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
     out: Annotated[
         Path | None,
@@ -371,7 +373,10 @@ def plot_curves_cmd(
 
     if metric not in METRICS:  # before any run is read
         raise unknown_choice("metric", metric, METRICS)
-    game, groups = _one_game(group_rows(find_runs(results_dir, finished_only=False)), results_dir, game_name)
+    found = {r.run_dir: r for d in results_dirs for r in find_runs(d, finished_only=False)}  # a run named twice counts once
+    records = [found[d] for d in sorted(found)]
+    where = results_dirs[0] if len(results_dirs) == 1 else Path(" ".join(map(str, results_dirs)))
+    game, groups = _one_game(group_rows(records), where, game_name)
     chosen = select_rows(groups, rows)
     suffix = ("_task_return" if metric == "task_return" else "_curves") + ("_" + "-".join(g.row for g in chosen) if rows else "")
     with no_clobber(force):
