@@ -160,6 +160,10 @@ def test_the_csv_holds_means_and_stds_over_seeds_ratios_and_the_loss_under_fault
         "random+frozen+adversarial",
     )
     assert rows["cramped_room.baseline"]["stress_drop_mean"] == ""
+    # per fault model, the mean over the egos
+    by_fault = {f: rows["cramped_room.sbpr"][f"stress_drop_{f}"] for f in drops}
+    assert by_fault == {"random": "15.0", "frozen": "35.0", "adversarial": "10.0"}
+    assert rows["cramped_room.baseline"]["stress_drop_frozen"] == ""
     # the PR objective's gain over the baseline at the row's λ (here the same λ: the difference of the means)
     for how, col in (("", "team_pr_objective"), ("_stochastic", "team_pr_objective_stochastic")):
         assert float(rows["cramped_room.sbpr"][f"baseline_pr_objective{how}_mean"]) == pytest.approx(base[col][0])

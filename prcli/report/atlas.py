@@ -54,6 +54,7 @@ class StressCell:
     runs: int  # how many of the row's runs (seeds) it stressed
     deterministic: bool  # stressed the determinised policies (`prcli stress` without --stochastic)
     episodes: int
+    by_fault: tuple[tuple[str, float], ...] = ()  # per fault model, the mean over egos of the drop's mean
 
 
 @dataclass(frozen=True)
@@ -197,14 +198,16 @@ def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[s
             if str(res["game"]) not in game_names.get(key[0], set()):
                 raise PrcliError(f"{path}: a stress result on {res['game']!r} for row {key[1]!r} of {key[0]!r}")
         try:
-            drops = [e["drop"]["mean"] for f in res["faults"] for e in f["egos"].values()]
+            faulted = res["faults"]
+            drops = [e["drop"]["mean"] for f in faulted for e in f["egos"].values()]
+            by_fault = tuple((str(f["name"]), float(np.mean([e["drop"]["mean"] for e in f["egos"].values()]))) for f in faulted)
             free = [e["fault_free"]["mean"] for e in res["faults"][0]["egos"].values()]
             faults = tuple(str(f["name"]) for f in res["faults"])
             how = bool(res["deterministic"]), int(res["episodes"])
         except (KeyError, TypeError, IndexError, ValueError) as e:
             raise PrcliError(f"{path}: not a `prcli stress --out` result (lacks {e})") from None
         matched = sum(1 for n in names if row_of.get(n) == key)
-        cells[key] = StressCell(path, float(np.mean(drops)), float(np.mean(free)), faults, matched, *how)
+        cells[key] = StressCell(path, float(np.mean(drops)), float(np.mean(free)), faults, matched, *how, by_fault)
     return cells, tuple(unmatched)
 
 
@@ -467,6 +470,8 @@ def to_csv(a: Atlas) -> str:
     header += ["baseline_pr_objective_stochastic_mean", "pr_objective_gain_stochastic"]
     header += [f"{c}_{s}" for c in ("task", "team_power", "team_pr_objective") for s in ("mean", "std")] + ["power_ratio"]
     header += ["baseline_pr_objective_mean", "pr_objective_gain"]
+    faults = list(dict.fromkeys(name for r in a.rows if r.stress for name, _ in r.stress.by_fault))
+    header += [f"stress_drop_{name}" for name in faults]  # per fault model, the mean over egos of the drop
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -486,6 +491,7 @@ def to_csv(a: Atlas) -> str:
             + _nums(r.team_pr)
             + ["" if r.power_ratio is None else r.power_ratio]
             + [_opt(r.baseline_pr.mean if r.baseline_pr else None), _opt(r.pr_gain)]
+            + [_opt(dict(sc.by_fault).get(name) if sc else None) for name in faults]
         )
     return buf.getvalue()
 
