@@ -337,7 +337,7 @@ def _nothing_finished(root: Path, unfinished: list[Path]) -> PrcliError:
     return PrcliError(f"{where}; or tabulate another directory: `prcli table DIR` (e.g. a committed sweep in results/sweeps/)")
 
 
-def _one_game(by_game: dict[str, Any], results_dir: Path, name: str | None) -> tuple[str, Any]:
+def _one_game(by_game: dict[str, Any], results_dir: Path | str, name: str | None) -> tuple[str, Any]:
     """The one game's row groups (``name`` picks one when the directory holds several)."""
     if not by_game:
         raise PrcliError(f"no runs (metrics.jsonl or eval.json) under {results_dir}")
@@ -375,7 +375,7 @@ def plot_curves_cmd(
         raise unknown_choice("metric", metric, METRICS)
     found = {r.run_dir: r for d in results_dirs for r in find_runs(d, finished_only=False)}  # a run named twice counts once
     records = [found[d] for d in sorted(found)]
-    where = results_dirs[0] if len(results_dirs) == 1 else Path(" ".join(map(str, results_dirs)))
+    where = " ".join(map(str, results_dirs))  # for the messages
     game, groups = _one_game(group_rows(records), where, game_name)
     chosen = select_rows(groups, rows)
     suffix = ("_task_return" if metric == "task_return" else "_curves") + ("_" + "-".join(g.row for g in chosen) if rows else "")
