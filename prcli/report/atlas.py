@@ -201,8 +201,8 @@ def _stress_cells(stress_dir: Path, groups: list[RowRuns]) -> tuple[dict[tuple[s
             faulted = res["faults"]
             drops = [e["drop"]["mean"] for f in faulted for e in f["egos"].values()]
             by_fault = tuple((str(f["name"]), float(np.mean([e["drop"]["mean"] for e in f["egos"].values()]))) for f in faulted)
-            free = [e["fault_free"]["mean"] for e in res["faults"][0]["egos"].values()]
-            faults = tuple(str(f["name"]) for f in res["faults"])
+            free = [e["fault_free"]["mean"] for e in faulted[0]["egos"].values()]
+            faults = tuple(str(f["name"]) for f in faulted)
             how = bool(res["deterministic"]), int(res["episodes"])
         except (KeyError, TypeError, IndexError, ValueError) as e:
             raise PrcliError(f"{path}: not a `prcli stress --out` result (lacks {e})") from None
@@ -222,7 +222,7 @@ def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell])
         team_pr_seeds = [sum(float(f["pr_objective"][a]) for a in table.agents) for f in finals]
         team_pr = Stat.of(team_pr_seeds)
         powers = [sum(float(f["power"][a]) for a in table.agents) for f in finals]
-        team = tuple((pr + trow.lam * p, p) for pr, p in zip(team_pr_seeds, powers, strict=True))  # Σ task = Σ PR + λ·power
+        team = tuple((obj + trow.lam * p, p) for obj, p in zip(team_pr_seeds, powers, strict=True))  # Σ task = Σ PR + λ·power
         name = trow.display.removeprefix(f"{game.removeprefix(OVERCOOKED)}: ")
         cell = stress.get((game, group.row))
         row = AtlasRow(game, _method(group), name, trow, power, points, pr, team_pr, None, None, cell, team, stochastic_team)
