@@ -59,22 +59,23 @@ class StressCell:
 
 @dataclass(frozen=True)
 class AtlasRow:
-    """One layout × method: ``prcli table``'s row of it and the team-level cells the atlas adds."""
+    """One layout × method: ``prcli table``'s row of it and the team-level cells the atlas adds.
+
+    The per-seed team numbers are kept once, as (Σ over agents of the task, team power) pairs; the team PR
+    objectives, the stochastic team power and the figure's points are worked out from them.
+    """
 
     game: str
     method: str
     name: str  # the row's display name without its layout
     table: TableRow
-    stochastic_power: Stat | None  # per seed, Σ over agents of (cross-fitted + plug-in) / 2
-    stochastic_points: tuple[tuple[float, float], ...]  # per seed with one: (that team power, the stochastic task)
-    stochastic_pr: Stat | None  # per seed, Σ over agents of stochastic task − λ · that mid-point
-    team_pr: Stat  # per seed, Σ over agents of eval.json's PR objective
-    power_ratio: float | None  # determinised team power mean over the layout's baseline's
-    stochastic_power_ratio: float | None
-    stress: StressCell | None
-    #: per seed, (Σ over agents of the task, team power): determinised, and stochastic (mid-point power)
-    team_seeds: tuple[tuple[float, float], ...] = ()
+    #: per seed, (Σ over agents of the task, team power): determinised (eval.json), and stochastic (per agent the
+    #: mid-point of eval_stochastic.json's cross-fitted and plug-in power; empty without one)
+    team_seeds: tuple[tuple[float, float], ...]
     stochastic_team_seeds: tuple[tuple[float, float], ...] = ()
+    power_ratio: float | None = None  # determinised team power mean over the layout's baseline's
+    stochastic_power_ratio: float | None = None
+    stress: StressCell | None = None
     #: the layout's baseline's team PR objective re-scored at this row's λ (None without a single baseline)
     baseline_pr: Stat | None = None
     baseline_stochastic_pr: Stat | None = None
@@ -83,6 +84,29 @@ class AtlasRow:
         """This row's team PR objective at another ``lam``, per seed Σ task − lam · team power (None without seeds)."""
         seeds = self.stochastic_team_seeds if stochastic else self.team_seeds
         return Stat.of([t - lam * p for t, p in seeds]) if seeds else None
+
+    @property
+    def team_pr(self) -> Stat:
+        """Per seed, the determinised team PR objective (Σ over agents of eval.json's task − λ·power)."""
+        pr = self.rescored(self.table.lam, stochastic=False)
+        assert pr is not None, "an atlas row has at least one finished run"
+        return pr
+
+    @property
+    def stochastic_pr(self) -> Stat | None:
+        """Per seed with eval_stochastic.json, Σ over agents of the stochastic task − λ · the mid-point power."""
+        return self.rescored(self.table.lam, stochastic=True)
+
+    @property
+    def stochastic_power(self) -> Stat | None:
+        """Per seed with eval_stochastic.json, the team's mid-point power."""
+        return Stat.of([p for _, p in self.stochastic_team_seeds]) if self.stochastic_team_seeds else None
+
+    @property
+    def stochastic_points(self) -> tuple[tuple[float, float], ...]:
+        """Per seed with eval_stochastic.json, (team power, the stochastic task: the mean over the agents)."""
+        agents = len(self.table.power)
+        return tuple((p, t / agents) for t, p in self.stochastic_team_seeds)
 
     @property
     def pr_gain(self) -> float | None:
@@ -120,22 +144,19 @@ def _method(group: RowRuns) -> str:
     return methods[0] if methods else "unknown"
 
 
-def _stochastic_seeds(
-    group: RowRuns, agents: tuple[str, ...], lam: float
-) -> tuple[Stat | None, Stat | None, tuple[tuple[float, float], ...], tuple[tuple[float, float], ...]]:
-    """Per seed with ``eval_stochastic.json``: team mid-point power, PR objective, (power, task), (Σ task, power).
+def _stochastic_team_seeds(group: RowRuns, agents: tuple[str, ...]) -> tuple[tuple[float, float], ...]:
+    """Per seed with ``eval_stochastic.json``: (Σ over agents of the task, Σ over agents of the mid-point power).
 
     The files' keys were checked by ``build_table``.
     """
     found = [r.stochastic for r in group.runs if r.final is not None and r.stochastic]
-    if not found:
-        return None, None, (), ()
-    mids = [sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents) for st in found]
-    tasks = [[float(st["task_reward"][a]["mean"]) for a in agents] for st in found]
-    pr = Stat.of([sum(t) - lam * m for t, m in zip(tasks, mids, strict=True)])
-    points = tuple((float(m), float(np.mean(t))) for m, t in zip(mids, tasks, strict=True))
-    team = tuple((float(sum(t)), float(m)) for t, m in zip(tasks, mids, strict=True))
-    return Stat.of(mids), pr, points, team
+    return tuple(
+        (
+            float(sum(float(st["task_reward"][a]["mean"]) for a in agents)),
+            float(sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents)),
+        )
+        for st in found
+    )
 
 
 def scores_nothing(task: Stat | None) -> bool:
@@ -218,15 +239,12 @@ def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell])
     rows = []
     for group, trow in zip(finished, table.rows, strict=True):
         finals = [r.final for r in group.runs if r.final is not None]
-        power, pr, points, stochastic_team = _stochastic_seeds(group, table.agents, trow.lam)
         team_pr_seeds = [sum(float(f["pr_objective"][a]) for a in table.agents) for f in finals]
-        team_pr = Stat.of(team_pr_seeds)
         powers = [sum(float(f["power"][a]) for a in table.agents) for f in finals]
         team = tuple((obj + trow.lam * p, p) for obj, p in zip(team_pr_seeds, powers, strict=True))  # Σ task = Σ PR + λ·power
         name = trow.display.removeprefix(f"{game.removeprefix(OVERCOOKED)}: ")
-        cell = stress.get((game, group.row))
-        row = AtlasRow(game, _method(group), name, trow, power, points, pr, team_pr, None, None, cell, team, stochastic_team)
-        rows.append(row)
+        stochastic = _stochastic_team_seeds(group, table.agents)
+        rows.append(AtlasRow(game, _method(group), name, trow, team, stochastic, stress=stress.get((game, group.row))))
     base = [r for r in rows if r.method == BASELINE]
     if len(base) != 1:  # no baseline, or several (then which one is the reference is not ours to guess)
         return rows
