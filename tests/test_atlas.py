@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.report.atlas import build_atlas, to_compact_markdown, to_csv, to_markdown
+from prcli.report.atlas import build_atlas, to_compact_markdown, to_csv, to_markdown, to_seeds_csv
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]
@@ -170,6 +170,38 @@ def test_the_csv_holds_means_and_stds_over_seeds_ratios_and_the_loss_under_fault
         assert float(rows["cramped_room.sbpr"][f"pr_objective_gain{how}"]) == pytest.approx(sbpr[col][0] - base[col][0])
 
 
+def test_the_seeds_csv_holds_each_runs_numbers_and_its_means_are_the_atlas_csvs(tmp_path: Path) -> None:
+    grid(tmp_path / "atlas")
+    make_run(tmp_path / "atlas", "cramped_room", "prim", 0, task=10.0, power=(4.0, 0.0))  # no eval_stochastic.json
+    atlas = build_atlas(tmp_path / "atlas")
+    seeds = list(csv.DictReader(io.StringIO(to_seeds_csv(atlas))))
+    rows_in_order = [r.table.row for r in atlas.rows]
+    assert [(r["row"], r["seed"]) for r in seeds] == [
+        (row, str(s)) for row in rows_in_order for s in range(3 if "prim" not in row else 1)
+    ]
+    (prim,) = [r for r in seeds if r["method"] == "prim"]
+    for r in (r for r in seeds if r["method"] != "prim"):
+        method, seed = r["method"], int(r["seed"])
+        task, power, (s_task, plugin, cross) = GRID["cramped_room", method][seed]
+        assert r["run"] == f"cramped_room.{method}__lam{LAM:g}__seed{seed}"
+        assert float(r["task"]) == pytest.approx(task) and float(r["team_power"]) == pytest.approx(sum(power))
+        assert float(r["team_pr_objective"]) == pytest.approx(2 * task - LAM * sum(power))
+        mid = (sum(plugin) + sum(cross)) / 2
+        assert float(r["task_stochastic"]) == pytest.approx(s_task) and float(r["team_power_stochastic"]) == pytest.approx(mid)
+        assert (float(r["team_power_crossfit"]), float(r["team_power_plugin"])) == pytest.approx((sum(cross), sum(plugin)))
+        assert float(r["team_pr_objective_stochastic"]) == pytest.approx(2 * s_task - LAM * mid)
+    assert (float(prim["task"]), float(prim["team_power"]), float(prim["team_pr_objective"])) == pytest.approx((10.0, 4.0, 19.0))
+    assert [prim[c] for c in ("task_stochastic", "team_power_stochastic", "team_pr_objective_stochastic")] == ["", "", ""]
+    # the atlas's means and stds are over exactly these lines
+    rows = rows_of(to_csv(atlas))
+    for name, row in rows.items():
+        mine = [r for r in seeds if r["row"] == name]
+        for col in ("task", "team_power", "team_pr_objective", "task_stochastic", "team_power_stochastic"):
+            vals = [float(r[col]) for r in mine if r[col] != ""]
+            if vals:
+                assert (float(row[f"{col}_mean"]), float(row[f"{col}_std"])) == pytest.approx((np.mean(vals), np.std(vals))), col
+
+
 def test_the_markdown_puts_the_stochastic_columns_first_and_rounds_as_prcli_table(tmp_path: Path) -> None:
     grid(tmp_path)
     md = to_markdown(build_atlas(tmp_path))
@@ -280,7 +312,12 @@ def test_the_command_writes_then_leaves_identical_files_and_refuses_different_on
     assert f"wrote {md}" in forced.output and "PRIM" in md.read_text()
     out = tmp_path / "elsewhere"
     elsewhere = runner.invoke(app, ["atlas", str(tmp_path / "atlas"), "--out", str(out)])
-    assert elsewhere.exit_code == 0 and sorted(p.name for p in out.iterdir()) == ["atlas.csv", "atlas.md", "atlas_compact.md"]
+    assert elsewhere.exit_code == 0 and sorted(p.name for p in out.iterdir()) == [
+        "atlas.csv",
+        "atlas.md",
+        "atlas_compact.md",
+        "atlas_seeds.csv",
+    ]
 
 
 def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path) -> None:

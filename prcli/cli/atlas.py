@@ -20,7 +20,10 @@ def atlas_cmd(
         typer.Option(help="A directory of `prcli stress --out` results (one per row, naming its runs): the loss under faults."),
     ] = None,
     out: Annotated[
-        Path | None, typer.Option(help="Directory for atlas.md, atlas.csv and atlas_compact.md (default: RESULTS_DIR/tables).")
+        Path | None,
+        typer.Option(
+            help="Directory for atlas.md, atlas.csv, atlas_compact.md and atlas_seeds.csv (default: RESULTS_DIR/tables)."
+        ),
     ] = None,
     figure: Annotated[Path | None, typer.Option(help="Also draw the atlas: per layout, team power against task (PNG).")] = None,
     force: ForceOpt = False,
@@ -29,9 +32,9 @@ def atlas_cmd(
 
     Mean ± std over seeds of eval_stochastic.json (stochastic: the mid-point of the cross-fitted and plug-in
     power, with the bracket) and eval.json (determinised), each method's team power over its layout's baseline,
-    and with --stress the mean loss under faults. Writes atlas.md, atlas.csv and atlas_compact.md (rounded, one
-    screen wide); an existing file with different content is never replaced without --force, and an identical
-    one is left as it is.
+    and with --stress the mean loss under faults. Writes atlas.md, atlas.csv, atlas_compact.md (rounded, one
+    screen wide) and atlas_seeds.csv (one line per run: the numbers the means are over); an existing file with
+    different content is never replaced without --force, and an identical one is left as it is.
     """
     from prcli.io import no_clobber, wrote
     from prcli.report.atlas import build_atlas, to_markdown, write_atlas

@@ -58,27 +58,46 @@ class StressCell:
 
 
 @dataclass(frozen=True)
+class SeedCells:
+    """One run's (one seed's) team numbers: sums over the agents, determinised and, where it has one, stochastic."""
+
+    run_dir: Path
+    seed: int | None
+    team_task: float  # Σ over agents of eval.json's task (Σ PR objective + λ·power: the file's required keys)
+    team_power: float  # Σ over agents of eval.json's power
+    #: from eval_stochastic.json: (Σ task, Σ mid-point power, Σ cross-fitted, Σ plug-in); None without one
+    stochastic: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True)
 class AtlasRow:
     """One layout × method: ``prcli table``'s row of it and the team-level cells the atlas adds.
 
-    The per-seed team numbers are kept once, as (Σ over agents of the task, team power) pairs; the team PR
-    objectives, the stochastic team power and the figure's points are worked out from them.
+    The per-seed team numbers are kept once, per run (``seeds``); the team PR objectives, the stochastic team
+    power and the figure's points are worked out from them.
     """
 
     game: str
     method: str
     name: str  # the row's display name without its layout
     table: TableRow
-    #: per seed, (Σ over agents of the task, team power): determinised (eval.json), and stochastic (per agent the
-    #: mid-point of eval_stochastic.json's cross-fitted and plug-in power; empty without one)
-    team_seeds: tuple[tuple[float, float], ...]
-    stochastic_team_seeds: tuple[tuple[float, float], ...] = ()
+    seeds: tuple[SeedCells, ...]
     power_ratio: float | None = None  # determinised team power mean over the layout's baseline's
     stochastic_power_ratio: float | None = None
     stress: StressCell | None = None
     #: the layout's baseline's team PR objective re-scored at this row's λ (None without a single baseline)
     baseline_pr: Stat | None = None
     baseline_stochastic_pr: Stat | None = None
+
+    @property
+    def team_seeds(self) -> tuple[tuple[float, float], ...]:
+        """Per seed, determinised (Σ over agents of the task, team power)."""
+        return tuple((s.team_task, s.team_power) for s in self.seeds)
+
+    @property
+    def stochastic_team_seeds(self) -> tuple[tuple[float, float], ...]:
+        """Per seed with eval_stochastic.json, (Σ over agents of the task, the team's mid-point power)."""
+        return tuple((s.stochastic[0], s.stochastic[1]) for s in self.seeds if s.stochastic is not None)
 
     def rescored(self, lam: float, *, stochastic: bool) -> Stat | None:
         """This row's team PR objective at another ``lam``, per seed Σ task − lam · team power (None without seeds)."""
@@ -144,19 +163,30 @@ def _method(group: RowRuns) -> str:
     return methods[0] if methods else "unknown"
 
 
-def _stochastic_team_seeds(group: RowRuns, agents: tuple[str, ...]) -> tuple[tuple[float, float], ...]:
-    """Per seed with ``eval_stochastic.json``: (Σ over agents of the task, Σ over agents of the mid-point power).
+def _stochastic_team(st: dict[str, Any], agents: tuple[str, ...]) -> tuple[float, float, float, float]:
+    """One ``eval_stochastic.json``'s (Σ task, Σ mid-point power, Σ cross-fitted, Σ plug-in) over the agents.
 
-    The files' keys were checked by ``build_table``.
+    The file's keys were checked by ``build_table``.
     """
-    found = [r.stochastic for r in group.runs if r.final is not None and r.stochastic]
-    return tuple(
-        (
-            float(sum(float(st["task_reward"][a]["mean"]) for a in agents)),
-            float(sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents)),
-        )
-        for st in found
+    return (
+        float(sum(float(st["task_reward"][a]["mean"]) for a in agents)),
+        float(sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents)),
+        float(sum(float(st["power_crossfit"][a]["mean"]) for a in agents)),
+        float(sum(float(st["power_plugin"][a]["mean"]) for a in agents)),
     )
+
+
+def _seed_cells(group: RowRuns, agents: tuple[str, ...], lam: float) -> tuple[SeedCells, ...]:
+    """Each finished run of the row: its team numbers (eval.json's keys were checked by ``build_table``)."""
+    cells = []
+    for r in group.runs:
+        if r.final is None:
+            continue
+        power = float(sum(float(r.final["power"][a]) for a in agents))
+        team_pr = float(sum(float(r.final["pr_objective"][a]) for a in agents))
+        stochastic = _stochastic_team(r.stochastic, agents) if r.stochastic else None
+        cells.append(SeedCells(r.run_dir, r.seed, team_pr + lam * power, power, stochastic))  # Σ task = Σ PR + λ·power
+    return tuple(cells)
 
 
 def scores_nothing(task: Stat | None) -> bool:
@@ -238,13 +268,9 @@ def _game_rows(groups: list[RowRuns], stress: dict[tuple[str, str], StressCell])
     finished = [g for g in groups if any(r.final is not None for r in g.runs)]
     rows = []
     for group, trow in zip(finished, table.rows, strict=True):
-        finals = [r.final for r in group.runs if r.final is not None]
-        team_pr_seeds = [sum(float(f["pr_objective"][a]) for a in table.agents) for f in finals]
-        powers = [sum(float(f["power"][a]) for a in table.agents) for f in finals]
-        team = tuple((obj + trow.lam * p, p) for obj, p in zip(team_pr_seeds, powers, strict=True))  # Σ task = Σ PR + λ·power
         name = trow.display.removeprefix(f"{game.removeprefix(OVERCOOKED)}: ")
-        stochastic = _stochastic_team_seeds(group, table.agents)
-        rows.append(AtlasRow(game, _method(group), name, trow, team, stochastic, stress=stress.get((game, group.row))))
+        seeds = _seed_cells(group, table.agents, trow.lam)
+        rows.append(AtlasRow(game, _method(group), name, trow, seeds, stress=stress.get((game, group.row))))
     base = [r for r in rows if r.method == BASELINE]
     if len(base) != 1:  # no baseline, or several (then which one is the reference is not ours to guess)
         return rows
@@ -514,7 +540,43 @@ def to_csv(a: Atlas) -> str:
     return buf.getvalue()
 
 
+SEED_HEADER = (
+    "game", "layout", "row", "method", "name", "lambda", "seed", "run",
+    "task", "team_power", "team_pr_objective",
+    "task_stochastic", "team_power_stochastic", "team_power_crossfit", "team_power_plugin", "team_pr_objective_stochastic",
+)  # fmt: skip
+
+
+def to_seeds_csv(a: Atlas) -> str:
+    """One line per run (seed), full precision: the numbers each row's means are over, and the figure's small dots.
+
+    Task: the mean over the agents (as the tables); team power and PR objective: sums over the agents, the PR
+    objective at the row's λ; the stochastic power is the mid-point of the cross-fitted and plug-in sums beside it.
+    The stochastic cells are empty for a run without ``eval_stochastic.json``.
+    """
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(SEED_HEADER)
+    for r in a.rows:
+        agents, lam = len(r.table.power), r.table.lam
+        for s in r.seeds:
+            own = [s.team_task / agents, s.team_power, s.team_task - lam * s.team_power]
+            st = s.stochastic
+            stoch = ["", "", "", "", ""] if st is None else [st[0] / agents, st[1], st[2], st[3], st[0] - lam * st[1]]
+            seed = "" if s.seed is None else s.seed
+            w.writerow([r.game, r.layout, r.table.row, r.method, r.name, lam, seed, s.run_dir.name, *own, *stoch])
+    return buf.getvalue()
+
+
 def write_atlas(a: Atlas, out_dir: Path) -> list[Path]:
-    """``atlas.md``, ``atlas.csv`` and ``atlas_compact.md`` in ``out_dir``, atomically (``no_clobber`` refuses changes)."""
-    files = {"atlas.md": to_markdown(a), "atlas.csv": to_csv(a), "atlas_compact.md": to_compact_markdown(a)}
+    """``atlas.md``, ``atlas.csv``, ``atlas_compact.md`` and ``atlas_seeds.csv`` in ``out_dir``, atomically.
+
+    ``no_clobber`` refuses changes.
+    """
+    files = {
+        "atlas.md": to_markdown(a),
+        "atlas.csv": to_csv(a),
+        "atlas_compact.md": to_compact_markdown(a),
+        "atlas_seeds.csv": to_seeds_csv(a),
+    }
     return [atomic_write_text(out_dir / name, text) for name, text in files.items()]
