@@ -5,8 +5,8 @@ estimates, summed over the agents), y the stochastic task reward. Small dots are
 the row's mean, its horizontal whisker the bracket [Σ cross-fitted, Σ plug-in] and its vertical one the
 task's std over seeds; an arrow runs from the baseline's mean to each other method's. A hollow marker is the
 same row determinised (greedy chefs, ``eval.json``), which in shared rooms often sits at (0, 0): deadlock.
-Its numbers are the tables' that ``prcli atlas`` writes beside it: the means and brackets in ``atlas.csv``, the
-seeds' dots in ``atlas_seeds.csv``.
+Its numbers are in the tables ``prcli atlas`` writes with it (``--out``): the means and brackets in ``atlas.csv``,
+the seeds' dots in ``atlas_seeds.csv``.
 """
 
 from __future__ import annotations
