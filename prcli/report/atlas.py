@@ -27,7 +27,7 @@ import csv
 import io
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -57,6 +57,15 @@ class StressCell:
     by_fault: tuple[tuple[str, float], ...] = ()  # per fault model, the mean over egos of the drop's mean
 
 
+class StochasticTeam(NamedTuple):
+    """One ``eval_stochastic.json``'s sums over the agents."""
+
+    task: float
+    power: float  # per agent the mid-point of the cross-fitted and plug-in means, summed
+    crossfit: float
+    plugin: float
+
+
 @dataclass(frozen=True)
 class SeedCells:
     """One run's (one seed's) team numbers: sums over the agents, determinised and, where it has one, stochastic."""
@@ -65,8 +74,7 @@ class SeedCells:
     seed: int | None
     team_task: float  # Σ over agents of eval.json's task (Σ PR objective + λ·power: the file's required keys)
     team_power: float  # Σ over agents of eval.json's power
-    #: from eval_stochastic.json: (Σ task, Σ mid-point power, Σ cross-fitted, Σ plug-in); None without one
-    stochastic: tuple[float, float, float, float] | None = None
+    stochastic: StochasticTeam | None = None  # None without eval_stochastic.json
 
 
 @dataclass(frozen=True)
@@ -97,7 +105,7 @@ class AtlasRow:
     @property
     def stochastic_team_seeds(self) -> tuple[tuple[float, float], ...]:
         """Per seed with eval_stochastic.json, (Σ over agents of the task, the team's mid-point power)."""
-        return tuple((s.stochastic[0], s.stochastic[1]) for s in self.seeds if s.stochastic is not None)
+        return tuple((s.stochastic.task, s.stochastic.power) for s in self.seeds if s.stochastic is not None)
 
     def rescored(self, lam: float, *, stochastic: bool) -> Stat | None:
         """This row's team PR objective at another ``lam``, per seed Σ task − lam · team power (None without seeds)."""
@@ -163,12 +171,9 @@ def _method(group: RowRuns) -> str:
     return methods[0] if methods else "unknown"
 
 
-def _stochastic_team(st: dict[str, Any], agents: tuple[str, ...]) -> tuple[float, float, float, float]:
-    """One ``eval_stochastic.json``'s (Σ task, Σ mid-point power, Σ cross-fitted, Σ plug-in) over the agents.
-
-    The file's keys were checked by ``build_table``.
-    """
-    return (
+def _stochastic_team(st: dict[str, Any], agents: tuple[str, ...]) -> StochasticTeam:
+    """One ``eval_stochastic.json``'s sums over the agents (its keys were checked by ``build_table``)."""
+    return StochasticTeam(
         float(sum(float(st["task_reward"][a]["mean"]) for a in agents)),
         float(sum((st["power_crossfit"][a]["mean"] + st["power_plugin"][a]["mean"]) / 2 for a in agents)),
         float(sum(float(st["power_crossfit"][a]["mean"]) for a in agents)),
@@ -562,7 +567,7 @@ def to_seeds_csv(a: Atlas) -> str:
         for s in r.seeds:
             own = [s.team_task / agents, s.team_power, s.team_task - lam * s.team_power]
             st = s.stochastic
-            stoch = ["", "", "", "", ""] if st is None else [st[0] / agents, st[1], st[2], st[3], st[0] - lam * st[1]]
+            stoch = [""] * 5 if st is None else [st.task / agents, st.power, st.crossfit, st.plugin, st.task - lam * st.power]
             seed = "" if s.seed is None else s.seed
             w.writerow([r.game, r.layout, r.table.row, r.method, r.name, lam, seed, s.run_dir.name, *own, *stoch])
     return buf.getvalue()
