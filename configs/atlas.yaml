@@ -20,6 +20,8 @@
 # then 10-19 min of stochastic evaluation in the worker; so the 30 runs take about 12 h with two workers.
 # Seed 0 of every layout (2026-12-18, seventh session): 29-41 min of training, 10-28 min of evaluation (about 13-14 h
 # for the 30). counter_circuit_o_1order's baseline and forced_coordination's SBPR never cooked on seed 0.
+# All 33 runs (2026-12-18 to 2026-12-22, seventh to thirteenth sessions): 26-70 min of training and 10-35 min of
+# stochastic evaluation per run, about 16 h with two workers; every run committed under results/sweeps/atlas.
 #   git worktree add --detach ../snap HEAD && cd ../snap
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --dry-run
 #   PYTHONPATH=. prcli sweep configs/atlas.yaml --workers 2 --export-dir ../main/results/sweeps/atlas --git-commit
