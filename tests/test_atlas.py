@@ -361,17 +361,22 @@ def test_the_table_and_the_figure_give_no_power_ratio_for_a_team_that_never_scor
         make_run(tmp_path, "forced_coordination", "baseline", s, task=200.0, power=(3.0, 4.0), stochastic=fc_base)
         make_run(tmp_path, "forced_coordination", "sbpr", s, task=0.0, power=(0.0, 0.0), stochastic=(0.0, (0.0, 0.0), (0.0, 0.0)))
         make_run(tmp_path, "cramped_room", "baseline", s, task=20.0, power=(3.0, 1.0), stochastic=(20.0, (4.0, 4.0), (2.0, 2.0)))
-        make_run(tmp_path, "cramped_room", "sbpr", s, task=20.0, power=(1.0, 1.0), stochastic=(20.0, (2.0, 2.0), (1.0, 1.0)))
+        make_run(tmp_path, "cramped_room", "sbpr", s, task=20.0, power=(1.0, 0.0), stochastic=(20.0, (2.0, 2.0), (1.0, 1.0)))
+        # a greedy team that deadlocks at 0 has no determinised ratio, but its sampling policies score and have one
+        cr_base = (20.0, (4.0, 4.0), (2.0, 2.0))
+        make_run(tmp_path, "coordination_ring", "baseline", s, task=20.0, power=(3.0, 1.0), stochastic=cr_base)
+        make_run(tmp_path, "coordination_ring", "sbpr", s, task=0.0, power=(0.0, 0.0), stochastic=(10.0, (1.0, 1.0), (1.0, 1.0)))
     a = build_atlas(tmp_path)
     colour = {"Task-only baseline": "C0", "SBPR": "C1"}
     titles = {}
-    for game in ("forced_coordination", "cramped_room"):
+    for game in ("forced_coordination", "cramped_room", "coordination_ring"):
         fig, ax = plt.subplots()
         _panel(ax, [r for r in a.rows if r.game.endswith(game)], colour)
         titles[game] = ax.get_title()
         plt.close(fig)
     assert titles["forced_coordination"] == "forced_coordination\nSBPR: task 0"
-    assert titles["cramped_room"] == "cramped_room\nSBPR: power ×0.50"
+    assert titles["cramped_room"] == "cramped_room\nSBPR: power ×0.50 stoch., ×0.25 det."
+    assert titles["coordination_ring"] == "coordination_ring\nSBPR: power ×0.33 stoch."
     # the table shares the rule: no ratio either way (its power 0 is trivial), and the CSV leaves them empty
     md, rows = to_markdown(a), rows_of(to_csv(a))
     assert "| forced_coordination | SBPR | 2 | 0.0 ± 0.0 | 0.0 ± 0.0 | [0.0, 0.0] | 0.0 ± 0.0 | -396.2 | — (task 0) | — |" in md
@@ -379,13 +384,16 @@ def test_the_table_and_the_figure_give_no_power_ratio_for_a_team_that_never_scor
     idle = "| forced_coordination, SBPR | 2 | 0 ± 0 / 0 ± 0 | 0 ± 0 [0, 0] | 0 ± 0 | 0 ± 0 / 0 ± 0 |"
     idle += " -396 / -398 | — (task 0) | — |"
     assert idle in compact
-    sbpr = "| cramped_room, SBPR | 2 | 20 ± 0 / 20 ± 0 | 3 ± 0 [2, 4] | 2 ± 0 | 39 ± 0 / 40 ± 0 | +1 / +0 | 0.50 / 0.50 | — |"
+    sbpr = "| cramped_room, SBPR | 2 | 20 ± 0 / 20 ± 0 | 3 ± 0 [2, 4] | 1 ± 0 | 39 ± 0 / 40 ± 0 | +1 / +1 | 0.50 / 0.25 | — |"
     assert sbpr in compact
     assert "| cramped_room, Task-only baseline | 2 |" in compact and "| ref. |" in compact
     (line,) = [x for x in md.splitlines() if x.startswith("| forced_coordination | SBPR |")]
     assert line.endswith("| 0.0 ± 0.0 | 0.0 ± 0.0 | 0.0 ± 0.0 | -398.2 | — (task 0) |")
     assert rows["forced_coordination.sbpr"]["power_ratio"] == rows["forced_coordination.sbpr"]["power_ratio_stochastic"] == ""
-    assert float(rows["cramped_room.sbpr"]["power_ratio"]) == pytest.approx(0.5)
+    assert float(rows["cramped_room.sbpr"]["power_ratio"]) == pytest.approx(0.25)
+    assert float(rows["cramped_room.sbpr"]["power_ratio_stochastic"]) == pytest.approx(0.5)
+    assert rows["coordination_ring.sbpr"]["power_ratio"] == ""
+    assert float(rows["coordination_ring.sbpr"]["power_ratio_stochastic"]) == pytest.approx(1 / 3)
 
 
 def test_a_stress_result_names_the_game_as_its_runs_load_it_even_where_that_is_not_the_file_stem(tmp_path: Path) -> None:

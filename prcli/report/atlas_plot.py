@@ -66,10 +66,11 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
         if r.method != BASELINE and scores_nothing(st.task):
             notes.append(f"{r.name}: task 0")  # its power is 0 because the team never scores: no ratio (as in the table)
         elif r.stochastic_power_ratio is not None and r.method != BASELINE:
-            notes.append(f"{r.name}: power ×{r.stochastic_power_ratio:.2f}")
+            det = "" if r.power_ratio is None else f", ×{r.power_ratio:.2f} det."  # None: its greedy team scores 0
+            notes.append(f"{r.name}: power ×{r.stochastic_power_ratio:.2f} stoch.{det}")
     if not any(r.stochastic_power is not None for r in rows):
         ax.text(0.5, 0.5, "no eval_stochastic.json yet", transform=ax.transAxes, ha="center", va="center", color="0.4")
-    title = rows[0].layout + ("\n" + "; ".join(notes) if notes else "")
+    title = "\n".join([rows[0].layout, *notes])  # one line per regularised row: two rows' notes overrun a panel
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("team power (Σ over the agents)", fontsize=8)
     ax.set_ylabel("task reward", fontsize=8)
