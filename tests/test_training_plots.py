@@ -124,6 +124,49 @@ def test_the_training_task_return_curve_and_the_csv_beside_every_figure(tmp_path
     assert not (tmp_path / "x.png").exists() and not (tmp_path / "x.csv").exists()
 
 
+def test_the_seeds_csv_holds_each_runs_values_and_the_figures_means_are_over_them(tmp_path: Path) -> None:
+    """``<stem>_seeds.csv``: one line per run × agent × step count; grouped, its values give the ``.csv``'s mean and std."""
+    import csv
+
+    runs = tmp_path / "runs"
+    make_curve_run(runs, "prim", 0, [1.0, 2.0, 3.0], final=(3500, 7.0))
+    make_curve_run(runs, "prim", 1, [3.0, 6.0])  # stopped early
+    make_curve_run(runs, "sbpr", 0, [5.0])
+    out = tmp_path / "fig" / "pr.png"
+    result = runner.invoke(app, ["plot", "curves", str(runs), "--rows", "sbpr,prim", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert f"wrote {tmp_path / 'fig' / 'pr_seeds.csv'}" in " ".join(result.output.split())
+    seeds = list(csv.DictReader((tmp_path / "fig" / "pr_seeds.csv").open()))
+    assert list(seeds[0]) == ["row", "display", "seed", "run", "agent", "env_steps", "value"]
+    assert [r["row"] for r in seeds] == ["sbpr"] * 2 + ["prim"] * 12  # the figure's row order
+    prim_p0 = [r for r in seeds if r["row"] == "prim" and r["agent"] == "player_0"]
+    p0 = [(r["seed"], r["run"], int(r["env_steps"]), float(r["value"])) for r in prim_p0]
+    assert p0 == [
+        ("0", "prim__lam0.25__seed0", 1000, 1.0),
+        ("0", "prim__lam0.25__seed0", 2000, 2.0),
+        ("0", "prim__lam0.25__seed0", 3000, 3.0),
+        ("0", "prim__lam0.25__seed0", 3500, 7.0),  # the final evaluation, as the figure draws it
+        ("1", "prim__lam0.25__seed1", 1000, 3.0),
+        ("1", "prim__lam0.25__seed1", 2000, 6.0),
+    ]
+    by_key: dict[tuple[str, str, int], list[float]] = {}
+    for r in seeds:
+        by_key.setdefault((r["row"], r["agent"], int(r["env_steps"])), []).append(float(r["value"]))
+    means = list(csv.DictReader(out.with_suffix(".csv").open()))
+    assert len(means) == len(by_key)
+    for m in means:
+        values = by_key[(m["row"], m["agent"], int(m["env_steps"]))]
+        assert (float(m["mean"]), float(m["std"]), int(m["seeds_with_value"])) == pytest.approx(
+            (np.mean(values), np.std(values), len(values))
+        )
+    # a seeds CSV with other content is not replaced without --force, and then nothing is written
+    (tmp_path / "fig" / "pr_seeds.csv").write_text("edited\n")
+    png = out.read_bytes()
+    again = runner.invoke(app, ["plot", "curves", str(runs), "--rows", "sbpr,prim", "--out", str(out)])
+    assert again.exit_code == 2 and "pr_seeds.csv exists with different content;" in " ".join(again.stderr.split())
+    assert out.read_bytes() == png and (tmp_path / "fig" / "pr_seeds.csv").read_text() == "edited\n"
+
+
 def test_plot_curves_reads_several_directories_and_counts_a_run_named_twice_once(tmp_path: Path) -> None:
     make_curve_run(tmp_path / "a", "prim", 0, [1.0, 2.0])
     make_curve_run(tmp_path / "b", "prim", 1, [3.0, 6.0])

@@ -357,7 +357,7 @@ def plot_curves_cmd(
     rows: Annotated[list[str] | None, typer.Option("--rows", help="Rows to draw, in order (repeat, or comma-separate).")] = None,
     out: Annotated[
         Path | None,
-        typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png, or _task_return); its CSV beside it."),
+        typer.Option(help="PNG file (default results/figures/<game>_curves[_<rows>].png, or _task_return); CSVs beside it."),
     ] = None,
     game_name: Annotated[str | None, typer.Option("--game", help="The game to draw when the directory holds several.")] = None,
     metric: Annotated[
@@ -366,7 +366,11 @@ def plot_curves_cmd(
     ] = "pr_objective",
     force: ForceOpt = False,
 ) -> None:
-    """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c); a CSV beside it."""
+    """PR objective per agent vs environment steps, mean ± std over seeds, one line per row (Fig 4a/4b, 5a-c).
+
+    Beside the PNG: its numbers (same stem, .csv: mean and std per row, agent and step count) and the values
+    they are over (<stem>_seeds.csv: one line per run, agent and step count).
+    """
     from prcli.io import no_clobber, wrote
     from prcli.report.run_index import find_runs, group_rows
     from prcli.report.training_plots import METRICS, plot_curves, select_rows

@@ -153,8 +153,31 @@ def curves_csv(groups: list[RowRuns], curves: dict[str, dict[str, Curve]]) -> st
     return buf.getvalue()
 
 
+def curves_seeds_csv(groups: list[RowRuns], metric: str = "pr_objective") -> str:
+    """The numbers the figure's means are over: one line per row × run × agent × step count, each run's own value."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["row", "display", "seed", "run", "agent", "env_steps", "value"])
+    for g in groups:
+        for record in g.runs:
+            seed = "" if record.seed is None else record.seed
+            for agent, pts in run_points(record, metric).items():
+                for steps, value in pts:
+                    w.writerow([g.row, g.display, seed, record.run_dir.name, agent, steps, value])
+    return buf.getvalue()
+
+
+def seeds_csv_path(path: Path) -> Path:
+    """Where :func:`plot_curves` writes a figure's per-run numbers: ``<stem>_seeds.csv`` beside it."""
+    return path.with_name(f"{path.stem}_seeds.csv")
+
+
 def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_objective") -> list[Path]:
-    """One panel per agent, one line per row with a ±1 std band: the PNG and its numbers (same stem, ``.csv``), atomically."""
+    """One panel per agent, one line per row with a ±1 std band, and its numbers, atomically.
+
+    Writes the PNG, its numbers (same stem, ``.csv``: mean and std per step count) and the values they are
+    over (``<stem>_seeds.csv``: one per run).
+    """
     curves = all_curves(game, groups, metric)
     agents = list(dict.fromkeys(a for c in curves.values() for a in c))
     fig, axes = plt.subplots(1, len(agents), figsize=(5.4 * len(agents), 4.3), squeeze=False, sharey=True)
@@ -176,6 +199,7 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(labels) - 1) // 3), 1, 1))
     written = [atomic_write_text(path.with_suffix(".csv"), curves_csv(groups, curves))]  # first: a refusal leaves no figure
+    written.append(atomic_write_text(seeds_csv_path(path), curves_seeds_csv(groups, metric)))
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     plt.close(fig)
     return [path, *written]
