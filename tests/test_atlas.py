@@ -442,3 +442,35 @@ def test_a_second_row_of_one_method_at_another_lambda_is_its_own_row_colour_and_
     md = to_markdown(a)
     assert "(λ = 0.1, λ = 0.25)" in md and "A row's PR objective is at its own λ" in md
     assert plot_atlas(a, tmp_path / "atlas.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_figures_stress_panel_draws_each_rows_share_lost_and_says_task_0_for_an_idle_team(tmp_path: Path) -> None:
+    """One bar per stressed row at its layout: height 100·drop/fault-free; an idle row has no bar but "task 0"."""
+    import matplotlib.pyplot as plt
+
+    from prcli.report.atlas_plot import _stress_panel, plot_atlas, stress_bars
+
+    game = "overcooked:cramped_room"
+    base = [make_run(tmp_path / "atlas", "cramped_room", "baseline", s, task=40.0, power=(3.0, 1.0)) for s in range(2)]
+    sbpr = [make_run(tmp_path / "atlas", "cramped_room", "sbpr", s, task=40.0, power=(1.0, 1.0)) for s in range(2)]
+    idle = [make_run(tmp_path / "atlas", "forced_coordination", "sbpr", s, task=0.0, power=(0.0, 0.0)) for s in range(2)]
+    make_run(tmp_path / "atlas", "forced_coordination", "baseline", 0, task=40.0, power=(3.0, 1.0))  # not stressed
+    make_stress(tmp_path / "stress" / "b.json", base, game, {"random": (8.0, 12.0), "frozen": (20.0, 20.0)})  # drop 15
+    make_stress(tmp_path / "stress" / "s.json", sbpr, game, {"random": (2.0, 4.0)})  # drop 3
+    make_stress(tmp_path / "stress" / "i.json", idle, "overcooked:forced_coordination", {"random": (0.0, 0.0)}, free=0.0)
+    a = build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
+    bars = stress_bars(a)
+    assert [(k, r.layout, r.name) for k, r in bars] == [
+        (0, "cramped_room", "Task-only baseline"),
+        (0, "cramped_room", "SBPR"),
+        (1, "forced_coordination", "SBPR"),
+    ]
+    fig, ax = plt.subplots()
+    _stress_panel(ax, a, {"Task-only baseline": "C0", "SBPR": "C1"})
+    heights = [p.get_height() for p in ax.patches]
+    assert heights == pytest.approx([100 * 15 / 40, 100 * 3 / 40])  # the idle row draws no bar
+    texts = [x.get_text() for x in ax.texts]
+    assert texts == ["15", "3", "task 0"]
+    assert [x.get_text() for x in ax.get_xticklabels()] == ["cramped_room", "forced_coordination"]
+    plt.close(fig)
+    assert plot_atlas(a, tmp_path / "atlas.png").read_bytes()[:4] == b"\x89PNG"  # 2 layouts + the stress panel

@@ -25,7 +25,10 @@ def atlas_cmd(
             help="Directory for atlas.md, atlas.csv, atlas_compact.md and atlas_seeds.csv (default: RESULTS_DIR/tables)."
         ),
     ] = None,
-    figure: Annotated[Path | None, typer.Option(help="Also draw the atlas: per layout, team power against task (PNG).")] = None,
+    figure: Annotated[
+        Path | None,
+        typer.Option(help="Also draw the atlas, per layout, team power against task; with --stress the loss under faults (PNG)"),
+    ] = None,
     force: ForceOpt = False,
 ) -> None:
     """One row per layout × method: task, team power and team PR objective of the stochastic and the determinised policies.

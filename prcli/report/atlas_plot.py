@@ -5,8 +5,10 @@ estimates, summed over the agents), y the stochastic task reward. Small dots are
 the row's mean, its horizontal whisker the bracket [Σ cross-fitted, Σ plug-in] and its vertical one the
 task's std over seeds; an arrow runs from the baseline's mean to each other method's. A hollow marker is the
 same row determinised (greedy chefs, ``eval.json``), which in shared rooms often sits at (0, 0): deadlock.
-Its numbers are in the tables ``prcli atlas`` writes with it (``--out``): the means and brackets in ``atlas.csv``,
-the seeds' dots in ``atlas_seeds.csv``.
+With ``--stress`` results, one more panel gives each row's loss under faults: bars of the mean drop as a share
+of the fault-free return, the drop itself above each bar (a row that never scores has nothing to lose: "task 0").
+Its numbers are in the tables ``prcli atlas`` writes with it (``--out``): the means, brackets and drops in
+``atlas.csv``, the seeds' dots in ``atlas_seeds.csv``.
 """
 
 from __future__ import annotations
@@ -81,16 +83,52 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
     ax.tick_params(labelsize=7)
 
 
+def stress_bars(a: Atlas) -> list[tuple[int, AtlasRow]]:
+    """The stress panel's bars: (the game's position, the row) for every row with a stress result, in table order."""
+    games = list(dict.fromkeys(r.game for r in a.rows))
+    return [(games.index(r.game), r) for r in a.rows if r.stress is not None]
+
+
+def _stress_panel(ax: Axes, a: Atlas, colour: dict[str, str]) -> None:
+    bars = stress_bars(a)
+    games = list(dict.fromkeys(r.game for r in a.rows))
+    per_game = {g: [r for k, r in bars if games[k] == g] for g in games}
+    width = 0.8 / max(len(v) for v in per_game.values())
+    for k, r in bars:
+        assert r.stress is not None  # stress_bars keeps only those
+        mine = per_game[r.game]
+        x = k + (mine.index(r) - (len(mine) - 1) / 2) * width
+        if r.stress.fault_free <= 0:
+            ax.text(x, 0.5, "task 0", rotation=90, ha="center", va="bottom", fontsize=7, color=colour[r.name])
+            continue
+        share = 100 * r.stress.drop / r.stress.fault_free
+        ax.bar([x], [share], width=width * 0.92, color=colour[r.name])
+        ax.text(x, share + 0.5, f"{r.stress.drop:.0f}", ha="center", va="bottom", fontsize=6.5)
+    ax.set_xticks(range(len(games)))
+    ax.set_xticklabels([next(r.layout for r in a.rows if r.game == g) for g in games], rotation=20, ha="right", fontsize=7)
+    ax.set_ylabel("drop / fault-free return (%)", fontsize=8)
+    title = "loss under faults (prcli stress: mean over faults and egos)\nbar: share of the return; number: the drop"
+    ax.set_title(title, fontsize=9)
+    shares = [100 * r.stress.drop / r.stress.fault_free for _, r in bars if r.stress is not None and r.stress.fault_free > 0]
+    ax.set_ylim(0, 1.2 * max([*shares, 1.0]))
+    ax.grid(alpha=0.3, axis="y")
+    ax.tick_params(labelsize=7)
+
+
 def plot_atlas(a: Atlas, path: Path) -> Path:
     """Write the atlas figure to ``path`` (PNG), atomically."""
     games = list(dict.fromkeys(r.game for r in a.rows))
-    cols = min(3, len(games))
-    nrows = -(-len(games) // cols)
+    stress = bool(stress_bars(a))
+    panels = len(games) + stress
+    cols = min(3, panels)
+    nrows = -(-panels // cols)
     fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.9 * nrows), squeeze=False)
     colour = _colours(a)
     for i, game in enumerate(games):
         _panel(axes[i // cols][i % cols], [r for r in a.rows if r.game == game], colour)
-    for j in range(len(games), nrows * cols):
+    if stress:
+        _stress_panel(axes[len(games) // cols][len(games) % cols], a, colour)
+    for j in range(panels, nrows * cols):
         axes[j // cols][j % cols].axis("off")
     handles = [Line2D([], [], marker="o", ls="", color=c, ms=8, label=name) for name, c in colour.items()]
     handles += [
