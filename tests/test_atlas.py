@@ -460,7 +460,7 @@ def test_the_figures_stress_panel_draws_each_rows_share_lost_and_says_task_0_for
     make_stress(tmp_path / "stress" / "i.json", idle, "overcooked:forced_coordination", {"random": (0.0, 0.0)}, free=0.0)
     a = build_atlas(tmp_path / "atlas", stress_dir=tmp_path / "stress")
     bars = stress_bars(a)
-    assert [(k, r.layout, r.name) for k, r in bars] == [
+    assert [(k, r.layout, r.name) for k, r, _ in bars] == [
         (0, "cramped_room", "Task-only baseline"),
         (0, "cramped_room", "SBPR"),
         (1, "forced_coordination", "SBPR"),

@@ -23,7 +23,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from prcli.io import atomic_write_png  # noqa: E402
-from prcli.report.atlas import BASELINE, Atlas, AtlasRow, scores_nothing  # noqa: E402
+from prcli.report.atlas import BASELINE, Atlas, AtlasRow, StressCell, scores_nothing  # noqa: E402
 
 #: a method's colour, for its first row name (e.g. "SBPR"); the same in every panel
 COLOURS = {"baseline": "tab:blue", "sbpr": "tab:orange", "prim": "tab:green"}
@@ -83,33 +83,32 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
     ax.tick_params(labelsize=7)
 
 
-def stress_bars(a: Atlas) -> list[tuple[int, AtlasRow]]:
-    """The stress panel's bars: (the game's position, the row) for every row with a stress result, in table order."""
+def stress_bars(a: Atlas) -> list[tuple[int, AtlasRow, StressCell]]:
+    """The stress panel's bars: (the game's position, the row, its stress) for every stressed row, in table order."""
     games = list(dict.fromkeys(r.game for r in a.rows))
-    return [(games.index(r.game), r) for r in a.rows if r.stress is not None]
+    return [(games.index(r.game), r, r.stress) for r in a.rows if r.stress is not None]
 
 
 def _stress_panel(ax: Axes, a: Atlas, colour: dict[str, str]) -> None:
     bars = stress_bars(a)
     games = list(dict.fromkeys(r.game for r in a.rows))
-    per_game = {g: [r for k, r in bars if games[k] == g] for g in games}
+    per_game = {g: [r.name for k, r, _ in bars if games[k] == g] for g in games}
     width = 0.8 / max(len(v) for v in per_game.values())
-    for k, r in bars:
-        assert r.stress is not None  # stress_bars keeps only those
+    for k, r, cell in bars:
         mine = per_game[r.game]
-        x = k + (mine.index(r) - (len(mine) - 1) / 2) * width
-        if r.stress.fault_free <= 0:
+        x = k + (mine.index(r.name) - (len(mine) - 1) / 2) * width
+        if cell.fault_free <= 0:
             ax.text(x, 0.5, "task 0", rotation=90, ha="center", va="bottom", fontsize=7, color=colour[r.name])
             continue
-        share = 100 * r.stress.drop / r.stress.fault_free
+        share = 100 * cell.drop / cell.fault_free
         ax.bar([x], [share], width=width * 0.92, color=colour[r.name])
-        ax.text(x, share + 0.5, f"{r.stress.drop:.0f}", ha="center", va="bottom", fontsize=6.5)
+        ax.text(x, share + 0.5, f"{cell.drop:.0f}", ha="center", va="bottom", fontsize=6.5)
     ax.set_xticks(range(len(games)))
     ax.set_xticklabels([next(r.layout for r in a.rows if r.game == g) for g in games], rotation=20, ha="right", fontsize=7)
     ax.set_ylabel("drop / fault-free return (%)", fontsize=8)
     title = "loss under faults (prcli stress: mean over faults and egos)\nbar: share of the return; number: the drop"
     ax.set_title(title, fontsize=9)
-    shares = [100 * r.stress.drop / r.stress.fault_free for _, r in bars if r.stress is not None and r.stress.fault_free > 0]
+    shares = [100 * cell.drop / cell.fault_free for _, _, cell in bars if cell.fault_free > 0]
     ax.set_ylim(0, 1.2 * max([*shares, 1.0]))
     ax.grid(alpha=0.3, axis="y")
     ax.tick_params(labelsize=7)
