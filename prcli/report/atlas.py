@@ -163,6 +163,11 @@ class Atlas:
     stress_dir: Path | None
     stochastic_settings: tuple[tuple[int, int], ...] = ()  # the (episodes, samples) the runs' eval_stochastic.json used
 
+    @property
+    def games(self) -> list[str]:
+        """The games of the rows, in table order, each once."""
+        return list(dict.fromkeys(r.game for r in self.rows))
+
 
 def _method(group: RowRuns) -> str:
     methods = sorted({r.method for r in group.runs if r.method})

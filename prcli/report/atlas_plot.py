@@ -13,6 +13,7 @@ Its numbers are in the tables ``prcli atlas`` writes with it (``--out``): the me
 
 from __future__ import annotations
 
+from collections import Counter
 from pathlib import Path
 
 import matplotlib
@@ -85,18 +86,17 @@ def _panel(ax: Axes, rows: list[AtlasRow], colour: dict[str, str]) -> None:
 
 def stress_bars(a: Atlas) -> list[tuple[int, AtlasRow, StressCell]]:
     """The stress panel's bars: (the game's position, the row, its stress) for every stressed row, in table order."""
-    games = list(dict.fromkeys(r.game for r in a.rows))
+    games = a.games
     return [(games.index(r.game), r, r.stress) for r in a.rows if r.stress is not None]
 
 
 def _stress_panel(ax: Axes, a: Atlas, colour: dict[str, str]) -> None:
-    bars = stress_bars(a)
-    games = list(dict.fromkeys(r.game for r in a.rows))
-    per_game = {g: [r.name for k, r, _ in bars if games[k] == g] for g in games}
-    width = 0.8 / max(len(v) for v in per_game.values())
+    bars, games = stress_bars(a), a.games
+    slots = Counter(k for k, _, _ in bars)  # bars per layout
+    width, placed = 0.8 / max(slots.values()), Counter[int]()
     for k, r, cell in bars:
-        mine = per_game[r.game]
-        x = k + (mine.index(r.name) - (len(mine) - 1) / 2) * width
+        x = k + (placed[k] - (slots[k] - 1) / 2) * width  # side by side, centred on the layout's tick
+        placed[k] += 1
         if cell.fault_free <= 0:
             ax.text(x, 0.5, "task 0", rotation=90, ha="center", va="bottom", fontsize=7, color=colour[r.name])
             continue
@@ -116,7 +116,7 @@ def _stress_panel(ax: Axes, a: Atlas, colour: dict[str, str]) -> None:
 
 def plot_atlas(a: Atlas, path: Path) -> Path:
     """Write the atlas figure to ``path`` (PNG), atomically."""
-    games = list(dict.fromkeys(r.game for r in a.rows))
+    games = a.games
     stress = bool(stress_bars(a))
     panels = len(games) + stress
     cols = min(3, panels)
