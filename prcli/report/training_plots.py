@@ -92,11 +92,20 @@ def run_points(record: RunRecord, metric: str = "pr_objective") -> dict[str, lis
     return points
 
 
-def row_curves(group: RowRuns, metric: str = "pr_objective") -> dict[str, Curve]:
-    """Per agent, the mean and std over seeds at every step count some seed has a value at."""
+#: per run of a row, in order: the run and its ``run_points``
+RowPoints = list[tuple[RunRecord, dict[str, list[tuple[int, float]]]]]
+
+
+def row_points(group: RowRuns, metric: str = "pr_objective") -> RowPoints:
+    """Each run's ``run_points``, read once for the figure, its ``.csv`` and its ``_seeds.csv``."""
+    return [(record, run_points(record, metric)) for record in group.runs]
+
+
+def row_curves(group: RowRuns, metric: str = "pr_objective", points: RowPoints | None = None) -> dict[str, Curve]:
+    """Per agent, the mean and std over seeds at every step count some seed has a value at (``points``: already read)."""
     by_agent: dict[str, dict[int, list[float]]] = {}
-    for record in group.runs:
-        for agent, pts in run_points(record, metric).items():
+    for _, run in points if points is not None else row_points(group, metric):
+        for agent, pts in run.items():
             for steps, value in pts:
                 by_agent.setdefault(agent, {}).setdefault(steps, []).append(value)
     out = {}
@@ -129,11 +138,9 @@ def curves_title(game: str, groups: Sequence[RowRuns], metric: str = "pr_objecti
     return f"{game}: {METRICS[metric][1]} (λ = {lam_text}); mean ± std over {over}"
 
 
-def all_curves(game: str, groups: list[RowRuns], metric: str = "pr_objective") -> dict[str, dict[str, Curve]]:
-    """``row -> agent -> Curve`` of ``metric`` (``PrcliError`` for an unknown metric or where no run has a value)."""
-    if metric not in METRICS:
-        raise unknown_choice("metric", metric, METRICS)
-    curves = {g.row: row_curves(g, metric) for g in groups}
+def all_curves(game: str, groups: list[RowRuns], metric: str, points: dict[str, RowPoints]) -> dict[str, dict[str, Curve]]:
+    """``row -> agent -> Curve`` of ``metric`` from the rows' ``points`` (``PrcliError`` where no run has a value)."""
+    curves = {g.row: row_curves(g, metric, points[g.row]) for g in groups}
     if not any(curves.values()):
         if metric == "task_return":
             raise PrcliError(f"no {TASK_RETURN}<agent> values in the runs of {game}'s metrics.jsonl")
@@ -153,15 +160,15 @@ def curves_csv(groups: list[RowRuns], curves: dict[str, dict[str, Curve]]) -> st
     return buf.getvalue()
 
 
-def curves_seeds_csv(groups: list[RowRuns], metric: str = "pr_objective") -> str:
+def curves_seeds_csv(groups: list[RowRuns], points: dict[str, RowPoints]) -> str:
     """The numbers the figure's means are over: one line per row × run × agent × step count, each run's own value."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["row", "display", "seed", "run", "agent", "env_steps", "value"])
     for g in groups:
-        for record in g.runs:
+        for record, run in points[g.row]:
             seed = "" if record.seed is None else record.seed
-            for agent, pts in run_points(record, metric).items():
+            for agent, pts in run.items():
                 for steps, value in pts:
                     w.writerow([g.row, g.display, seed, record.run_dir.name, agent, steps, value])
     return buf.getvalue()
@@ -178,7 +185,10 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_
     Writes the PNG, its numbers (same stem, ``.csv``: mean and std per step count) and the values they are
     over (``<stem>_seeds.csv``: one per run).
     """
-    curves = all_curves(game, groups, metric)
+    if metric not in METRICS:  # before any run is read
+        raise unknown_choice("metric", metric, METRICS)
+    points = {g.row: row_points(g, metric) for g in groups}
+    curves = all_curves(game, groups, metric, points)
     agents = list(dict.fromkeys(a for c in curves.values() for a in c))
     fig, axes = plt.subplots(1, len(agents), figsize=(5.4 * len(agents), 4.3), squeeze=False, sharey=True)
     for k, (ax, agent) in enumerate(zip(axes[0], agents, strict=True)):
@@ -199,7 +209,7 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(labels) - 1) // 3), 1, 1))
     written = [atomic_write_text(path.with_suffix(".csv"), curves_csv(groups, curves))]  # first: a refusal leaves no figure
-    written.append(atomic_write_text(seeds_csv_path(path), curves_seeds_csv(groups, metric)))
+    written.append(atomic_write_text(seeds_csv_path(path), curves_seeds_csv(groups, points)))
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     plt.close(fig)
     return [path, *written]
