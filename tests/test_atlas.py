@@ -15,7 +15,8 @@ from typer.testing import CliRunner
 
 from prcli.cli import app
 from prcli.errors import PrcliError
-from prcli.report.atlas import build_atlas, to_compact_markdown, to_csv, to_markdown, to_seeds_csv
+from prcli.report.atlas import build_atlas
+from prcli.report.atlas_tables import to_compact_markdown, to_csv, to_markdown, to_seeds_csv
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]

@@ -24,7 +24,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from prcli.io import atomic_write_png  # noqa: E402
-from prcli.report.atlas import BASELINE, Atlas, AtlasRow, StressCell, scores_nothing  # noqa: E402
+from prcli.report.atlas_rows import BASELINE, Atlas, AtlasRow, scores_nothing  # noqa: E402
+from prcli.report.atlas_stress import StressCell  # noqa: E402
 
 #: a method's colour, for its first row name (e.g. "SBPR"); the same in every panel
 COLOURS = {"baseline": "tab:blue", "sbpr": "tab:orange", "prim": "tab:green"}
