@@ -7,8 +7,8 @@
 | :mod:`.encoding` | the observation (the simulator's lossless encoding, built from a value) |
 | :mod:`.randomise` | domain-randomised states (Sec. 6.3) |
 | :mod:`.engine` | :class:`FastKitchenEngine`, the step-exact fast step |
-| :mod:`.simulator` | the bridge to the simulator's objects (for the reference step) |
-| :mod:`.game` | :class:`OvercookedGame`: the Game contract, the simulator reference step, the engine switch, probes |
+| :mod:`.simulator` | the reference step on the simulator (:class:`SimulatorStep`) and the bridge to its objects |
+| :mod:`.game` | :class:`OvercookedGame`: the Game contract, recipe settings, layout queries, the engine switch, probes |
 | :mod:`.scripted` | the paper's three scripted strategies (imported on demand: it builds on :mod:`prcli.exact`) |
 """
 

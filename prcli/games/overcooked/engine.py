@@ -99,8 +99,8 @@ class FastKitchenEngine:
         if not getattr(game, "is_kitchen", False) or not hasattr(type(game), "_simulate"):
             return f"not an Overcooked kitchen (OvercookedGame) but a {type(game).__name__}"
         game = cast("Kitchen", game)
-        # the reference is the class that first defined the simulator step (OvercookedGame); a subclass that
-        # redefines any modelled method changes the dynamics this engine reproduces
+        # the reference is the class that first defined the simulator step (SimulatorStep, which OvercookedGame
+        # inherits); a subclass that redefines any modelled method changes the dynamics this engine reproduces
         reference = [c for c in type(game).__mro__ if "_simulate" in vars(c)][-1]
         overridden = [m for m in MODELLED if getattr(type(game), m) is not getattr(reference, m)]
         if overridden:
