@@ -151,3 +151,14 @@ rows:
     # power 5-7k up to iteration 52, stop cooking at iteration 56 (λ ≈ 0.037, where λ·power ≈ the task) and never
     # come back: final task 0 / 20 determinised, 4 / 16 stochastic. Between λ = 0.05 and 0.075 the task falls off a
     # cliff, as at λ = 0.1. Not extended.
+  # The task floor: no λ chosen by hand. The penalty starts at half the run, as in the late-start rows; from
+  # there λ is a multiplier set every iteration so that the team's task (min of determinised and sampled, from the
+  # start state) stays at or above 0.9 × its own task over the last 5 iterations before the start
+  # (docs/methods.md, "The task floor"). The config's λ (0.25) is only the λ the evaluation scores at.
+  prim_exact_floor0.9:
+    display: PRIM, exact power, task floor 0.9
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.25
+    lambda_ramp_start: 604_800
+    task_floor: 0.9

@@ -209,8 +209,8 @@ def test_prim_with_exact_power_learns_the_power_regularised_action(tmp_path: Pat
         ({"method": "prim", "power_estimator": "exact", "ablation": {"no_adversary": True}}, "ablations and power_value"),
         ({"method": "prim", "exact_power_fraction": 0.5}, "exact_power_fraction: applies to power_estimator: exact"),
         ({"method": "prim", "power_estimator": "exact", "exact_power_fraction": 0}, "exact_power_fraction"),
-        ({"method": "sbpr", "lambda_ramp_steps": 100}, "lambda_ramp_steps: applies to PRIM only"),
-        ({"method": "baseline", "lambda_ramp_start": 100}, "lambda_ramp_start: applies to PRIM only"),
+        ({"method": "baseline", "lambda_ramp_steps": 100}, "lambda_ramp_steps: applies to PRIM and SBPR only"),
+        ({"method": "baseline", "lambda_ramp_start": 100}, "lambda_ramp_start: applies to PRIM and SBPR only"),
         ({"method": "prim", "power_estimator": "oracle"}, "power_estimator"),
     ],
 )

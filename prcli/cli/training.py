@@ -87,6 +87,8 @@ OPTION_KEYS = {
     "--adversary-action": "ablation.fixed_adversary_action",
     "--power-estimator": "power_estimator",
     "--init-policies": "init_policies",
+    "--task-floor": "task_floor",
+    "--task-reference": "task_reference",
 }
 
 
@@ -184,6 +186,23 @@ def train_cmd(
             "config's (none: random weights).",
         ),
     ] = None,
+    task_floor: Annotated[
+        str | None,
+        typer.Option(
+            "--task-floor",
+            help="PRIM/SBPR: keep the team's task return at or above this share (0-1] of a reference and lower the "
+            "power as far as that allows; λ is then set every iteration (docs/methods.md, 'The task floor'), so --lambda "
+            "is refused with it. The reference is the task before lambda_ramp_start, or --task-reference.",
+        ),
+    ] = None,
+    task_reference: Annotated[
+        str | None,
+        typer.Option(
+            "--task-reference",
+            help="With --task-floor: the task return to keep a share of: a number, or a finished (e.g. baseline) run "
+            "directory whose eval.json task is used. Default: the team's own before the penalty starts.",
+        ),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM.
@@ -200,7 +219,7 @@ def train_cmd(
         if resume is not None:
             given = [
                 env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function,
-                adversary_action, power_estimator, init_policies,
+                adversary_action, power_estimator, init_policies, task_floor, task_reference,
             ]  # fmt: skip
             if any(v is not None for v in given):
                 raise PrcliError("--resume continues a run with its saved config; drop the other options")
@@ -215,6 +234,7 @@ def train_cmd(
                 "--no-adversary": no_adversary, "--no-adversary-norm": no_adversary_norm,
                 "--no-value-function": no_value_function, "--adversary-action": adversary_action,
                 "--power-estimator": power_estimator, "--init-policies": init_policies,
+                "--task-floor": _floor_value(task_floor), "--task-reference": task_reference,
             }  # fmt: skip
             cfg, config, run_dir = _new_run(options, config, out)
             try:
@@ -223,6 +243,19 @@ def train_cmd(
                 raise _interrupted(run_dir, e) from None
     console.print_json(data=final)
     console.print(f"run directory: {run_dir}", soft_wrap=True)
+
+
+def _floor_value(text: str | None) -> float | None:
+    """``--task-floor``'s number (one line if it is none, or outside (0, 1])."""
+    if text is None:
+        return None
+    try:
+        floor = float(text)
+    except ValueError:
+        raise PrcliError(f"--task-floor: {text!r} is not a number; give a share of the reference in (0, 1], e.g. 0.9") from None
+    if not 0 < floor <= 1:
+        raise PrcliError(f"--task-floor: {floor:g} is outside (0, 1]; give a share of the reference, e.g. 0.9")
+    return floor
 
 
 def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> tuple[TrainConfig, Path | None, Path]:
@@ -249,6 +282,10 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
     overrides = config_overrides(**{OPTION_KEYS[flag]: value for flag, value in given.items()})
     overrides = merge_mappings(kitchen or {}, overrides)  # the kitchen set-up under the options given
     cfg = load_config(config, overrides, flags=flags)
+    if cfg.task_floor is not None and "--lambda" in given:
+        raise PrcliError(
+            "--lambda with a task floor: the floor sets λ during training; drop --lambda (or the floor, for a fixed λ)"
+        )
     game = load_game(cfg.env)  # fail on an unknown game before creating anything
     if problems := cfg.problems_with(game):  # what the config asks of the game that it lacks
         raise PrcliError(f"{config or cfg.env}: " + "; ".join(problems))

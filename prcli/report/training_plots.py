@@ -59,8 +59,10 @@ def metric_rows(record: RunRecord) -> list[dict[str, Any]]:
 METRICS = {
     "pr_objective": ("PR objective  U_task − λ·power", "PR objective during training"),
     "task_return": ("training task return (per episode)", "task return of the training episodes"),
+    "lambda": ("λ (the task floor's multiplier)", "λ set by the task floor"),
 }
 TASK_RETURN = "train/task_return/"
+LAMBDA = "power/lambda"
 
 
 def run_points(record: RunRecord, metric: str = "pr_objective") -> dict[str, list[tuple[int, float]]]:
@@ -73,6 +75,12 @@ def run_points(record: RunRecord, metric: str = "pr_objective") -> dict[str, lis
                 steps = row.get(f"train/steps/{agent}")
                 if key.startswith(TASK_RETURN) and steps is not None and value is not None:
                     points.setdefault(agent, []).append((int(steps), float(value)))
+        return points
+    if metric == "lambda":  # one λ for the team: drawn against the first learner's env steps
+        for row in metric_rows(record):
+            steps = next((v for k, v in row.items() if k.startswith("train/steps/")), None)
+            if row.get(LAMBDA) is not None and steps is not None:
+                points.setdefault("team", []).append((int(steps), float(row[LAMBDA])))
         return points
     for row in metric_rows(record):
         ev = row.get("eval")
@@ -144,6 +152,8 @@ def all_curves(game: str, groups: list[RowRuns], metric: str, points: dict[str, 
     if not any(curves.values()):
         if metric == "task_return":
             raise PrcliError(f"no {TASK_RETURN}<agent> values in the runs of {game}'s metrics.jsonl")
+        if metric == "lambda":
+            raise PrcliError(f"no {LAMBDA} values in the runs of {game}'s metrics.jsonl (only task-floor runs set λ)")
         raise PrcliError(f"no evaluations in the runs of {game} (metrics.jsonl 'eval' rows); train longer or lower eval_every")
     return curves
 

@@ -126,6 +126,20 @@ class TrainConfig(Strict):
         description="PRIM: env steps per agent with no penalty before the λ ramp (or, without one, λ itself) begins, "
         "so the team learns the task first; the exact and distilled estimators compute nothing there.",
     )
+    task_floor: float | None = Field(
+        None,
+        gt=0,
+        le=1,
+        description="PRIM and SBPR: keep the team's task return at or above this share of a reference and lower the "
+        "power as far as that allows: λ (SBPR's p) is a multiplier set every iteration from the gap (docs/methods.md, "
+        "'The task floor'); the config's lambda is then only the λ the evaluations score at. The reference is the task "
+        "before lambda_ramp_start (which the floor needs), or task_reference. None: the fixed lambda.",
+    )
+    task_reference: float | str | None = Field(
+        None,
+        description="task_floor: the task return to keep a share of: a number, or a finished run directory whose "
+        "eval.json task reward is used. None: the team's own, averaged over the last iterations before lambda_ramp_start.",
+    )
     task_value_lambda: float = Field(
         0.0,
         ge=0,
@@ -185,6 +199,12 @@ class TrainConfig(Strict):
     def _check_method_options(self) -> TrainConfig:
         problems = REGISTRY[self.method].check(self)
         ab = self.ablation
+        if self.task_reference is not None and self.task_floor is None:
+            problems.append("task_reference: applies with task_floor only")
+        if self.task_floor is not None and self.task_reference is None and self.lambda_ramp_start <= 0:
+            problems.append(
+                "task_floor: needs lambda_ramp_start > 0 (the phase whose task is the reference) or a task_reference"
+            )
         if ab.no_adversary and (ab.fixed_adversary_action or ab.no_adversary_norm):
             problems.append("ablation.no_adversary: exhaustive search has no learned adversary to fix or normalise")
         if problems:

@@ -86,7 +86,7 @@ def hook_metrics(*hooks: ActionHook | RewardHook | None) -> dict[str, float]:
     return out
 
 
-def restore_step_counts(hook: RewardHook | None, steps: int) -> None:
+def restore_step_counts(hook: RewardHook | ActionHook | None, steps: int) -> None:
     """Set the step clock (``steps``: shaping anneal, penalty and λ ramps) of ``hook`` and its parts on resume."""
     parts = hook.hooks if isinstance(hook, SumOfRewardHooks) else [hook]
     for part in parts:

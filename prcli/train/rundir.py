@@ -158,7 +158,8 @@ def train_run_name(cfg: TrainConfig, config: Path | None, *, steps: int | None =
         tag = f"__{Path(config).stem}"
     method = cfg.method if cfg.power_estimator == "counterfactual" else f"{cfg.method}-{cfg.power_estimator}"
     budget = "" if steps is None else f"__steps{steps}"
-    return f"{env}__{method}{tag}__lam{cfg.lam:g}__seed{cfg.seed}{budget}"
+    lam = f"lam{cfg.lam:g}" if cfg.task_floor is None else f"floor{cfg.task_floor:g}"
+    return f"{env}__{method}{tag}__{lam}__seed{cfg.seed}{budget}"
 
 
 def load_run_config(run_dir: Path) -> TrainConfig:

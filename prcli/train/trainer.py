@@ -40,6 +40,7 @@ from prcli.train.networks import policy_kwargs
 from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name
 from prcli.train.shaping import PenaltyRamp, ShapingReward
 from prcli.train.state_buffer import StateBuffer
+from prcli.train.task_floor import TaskFloor, reference_from, team_task
 from prcli.train.task_value import TaskValueNet, TaskValueTraining
 from prcli.train.values import CriticValue, RolloutValue
 
@@ -104,6 +105,12 @@ class AlternatingTrainer:
             for i in self.learners
             if config.power_value == "task"
         }
+        self.floor: TaskFloor | None = None
+        if config.task_floor is not None:  # λ set every iteration by the floor's multiplier
+            self.floor = TaskFloor(
+                config.task_floor, config.lambda_ramp_start, config.phase_steps, reference_from(config.task_reference)
+            )
+            self.floor_rng = np.random.default_rng([config.seed, 7919])  # its own: fixed-λ runs draw nothing more
         self._build()
         if config.init_policies is not None:
             self._init_policies(Path(config.init_policies.replace("{seed}", str(config.seed))))
@@ -143,7 +150,7 @@ class AlternatingTrainer:
         """The method's hooks for ``ego``, plus the game-level training rewards (shaping, penalty ramp)."""
         cfg, game = self.cfg, self.game
         actors = {i: ActorRef(self.actors, i) for i in range(game.num_agents)}
-        ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng, actors)
+        ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng, actors, self.floor)
         action_hook, method_reward = self.method.hooks(ctx)
         rewards = [] if method_reward is None else [method_reward]
         if cfg.shaping > 0:
@@ -229,6 +236,11 @@ class AlternatingTrainer:
             truncate_progress(csv_path, int(model.num_timesteps))
             merge_event_files(folder, int(model.num_timesteps))
             model.set_logger(Logger(str(folder), [AppendingCSVOutputFormat(str(csv_path)), TensorBoardOutputFormat(str(folder))]))
+        if self.floor is not None:  # λ, the reference and the target, per iteration, in TensorBoard too
+            folder = self.layout.logs("task_floor")
+            folder.mkdir(parents=True, exist_ok=True)
+            merge_event_files(folder, self._floor_steps())
+            self.floor_logger = Logger(str(folder), [TensorBoardOutputFormat(str(folder))])
         self._logs_open = True
 
     def close_logs(self) -> None:
@@ -238,7 +250,25 @@ class AlternatingTrainer:
         for name, model in self._models().items():
             model.logger.close()
             merge_event_files(self.layout.logs(name))
+        if self.floor is not None:
+            self.floor_logger.close()
+            merge_event_files(self.layout.logs("task_floor"))
         self._logs_open = False
+
+    def _floor_steps(self) -> int:
+        """The task floor's clock: the first learner's env steps (every learner trains the same phases)."""
+        return int(self.agents[self.learners[0]].num_timesteps)
+
+    def _update_floor(self, row: dict[str, Any]) -> None:
+        """Measure the team's task (when the floor needs it), set λ for the next iteration, log both."""
+        assert self.floor is not None
+        steps = self._floor_steps()
+        task = team_task(self.game, self.actors, self.floor_rng) if self.floor.wants_measure(steps) else None
+        metrics = self.floor.update(task, steps)
+        row.update(metrics)
+        for key, value in metrics.items():
+            self.floor_logger.record(key, value)
+        self.floor_logger.dump(steps)
 
     def _models(self) -> dict[str, PPO]:
         out = {agent_model_name(self.game.agents[i]): m for i, m in self.agents.items()}
@@ -259,6 +289,8 @@ class AlternatingTrainer:
             "iterations": self.cfg.iterations,
             "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
         }
+        if self.floor is not None:
+            state["task_floor"] = self.floor.state_dict()
         for i, net in self.task_values.items():
             torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
         for i in self.learners:
@@ -298,9 +330,12 @@ class AlternatingTrainer:
             for i, net in self.task_values.items():
                 net.net.load_state_dict(torch.load(self.layout.task_value(self.game.agents[i], d)))
             self.iteration = int(state["iteration"])
+            if self.floor is not None:
+                self.floor.load_state_dict(state["task_floor"])
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
             for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
                 restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
+                restore_step_counts(self.hooks[i][0], int(self.agents[i].num_timesteps))  # SBPR's p schedule
                 if (part := stateful_part(self.hooks[i][1])) is not None:
                     agent = self.game.agents[i]
                     part.load_state_dict(torch.load(self.layout.reward_state(agent, d), weights_only=False))  # type: ignore[attr-defined]
@@ -366,8 +401,9 @@ class AlternatingTrainer:
             for i in self.learners
         }
         self.open_logs()
+        what = f"λ={cfg.lam:g}" if cfg.task_floor is None else f"task floor {cfg.task_floor:g}"
         bar = tqdm(
-            total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} λ={cfg.lam:g}", unit="it", disable=not self.progress
+            total=cfg.iterations, initial=self.iteration, desc=f"{cfg.method} {what}", unit="it", disable=not self.progress
         )
         stopped = None
         while self.iteration < cfg.iterations:
@@ -398,6 +434,8 @@ class AlternatingTrainer:
                 row[f"train/steps/{name}"] = int(self.agents[i].num_timesteps)
             if cfg.uses_adversary and cfg.adversary_phase_steps > 0:
                 self._train_adversaries(row)
+            if self.floor is not None:
+                self._update_floor(row)
             self.iteration += 1
             if self.iteration % cfg.eval_every == 0 or self.iteration == cfg.iterations:
                 row["eval"] = self._last_eval = self.evaluate()
@@ -425,6 +463,8 @@ class AlternatingTrainer:
             "elapsed_s": round(self.elapsed_s, 2),
             "stopped": stopped or "completed",
         }
+        if self.floor is not None:
+            final["task_floor"] = self.floor.summary()
         self.close_logs()
         atomic_write_json(self.layout.eval, final)
         return final

@@ -81,6 +81,8 @@ class MethodConfig(Protocol):
     @property
     def lambda_ramp_start(self) -> int: ...
     @property
+    def task_floor(self) -> float | None: ...
+    @property
     def ablation(self) -> AblationOptions: ...
     @property
     def ppo(self) -> PPOOptions: ...
@@ -107,6 +109,15 @@ class EgoContext:
     value: ValueFn
     rng: np.random.Generator
     actors: Mapping[int, Actor] = field(default_factory=dict)
+    #: a task floor's λ, read at every step instead of ``cfg.lam`` (None: the fixed λ)
+    lambda_source: LambdaSourceLike | None = None
+
+
+class LambdaSourceLike(Protocol):
+    """A λ that changes during training (a task floor's multiplier): read ``value`` at every step."""
+
+    @property
+    def value(self) -> float: ...
 
 
 class Method(ABC):

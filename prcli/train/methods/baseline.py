@@ -21,7 +21,9 @@ class Baseline(Method):
             return ["power_estimator: applies to PRIM only (the task-only baseline estimates no power)"]
         for key in ("lambda_ramp_steps", "lambda_ramp_start"):
             if getattr(cfg, key):
-                return [f"{key}: applies to PRIM only (the task-only baseline has no penalty)"]
+                return [f"{key}: applies to PRIM and SBPR only (the task-only baseline has no penalty)"]
+        if cfg.task_floor is not None:
+            return ["task_floor: applies to PRIM and SBPR only (the task-only baseline has no λ to set)"]
         return []
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:

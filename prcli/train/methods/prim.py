@@ -24,6 +24,7 @@ from prcli.games.actors import Actor, ValueFn, observe, sample_actions
 from prcli.games.base import Game
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.methods.base import EgoContext, Method, MethodConfig
+from prcli.train.methods.base import LambdaSourceLike as LambdaSource
 from prcli.train.power_net import PowerNet
 
 if TYPE_CHECKING:
@@ -34,10 +35,12 @@ class LambdaRamp:
     """The penalty weight ``λ·clip((steps − start_steps) / ramp_steps, 0, 1)``; ``steps`` are the ego's env steps.
 
     ``start_steps`` 0 and ``ramp_steps`` 0: λ throughout; ``ramp_steps`` 0 alone: 0 before ``start_steps``, λ after.
+    With a ``source`` (a task floor), λ is its current ``value`` instead of the fixed ``lam``.
     """
 
-    def __init__(self, lam: float, ramp_steps: int = 0, start_steps: int = 0) -> None:
+    def __init__(self, lam: float, ramp_steps: int = 0, start_steps: int = 0, source: LambdaSource | None = None) -> None:
         self.lam, self.ramp_steps, self.start_steps = check_lambda(lam), ramp_steps, start_steps
+        self.source = source
         self.steps = 0  # restored from the ego's step count on resume (trainer.load_checkpoint)
 
     def started(self) -> bool:
@@ -47,9 +50,10 @@ class LambdaRamp:
     def weight(self) -> float:
         if not self.started():
             return 0.0
+        lam = self.lam if self.source is None else self.source.value
         if self.ramp_steps <= 0:
-            return self.lam
-        return self.lam * min(1.0, (self.steps - self.start_steps) / self.ramp_steps)
+            return lam
+        return lam * min(1.0, (self.steps - self.start_steps) / self.ramp_steps)
 
 
 class PrimPowerReward:
@@ -80,9 +84,10 @@ class PrimPowerReward:
         greedy: bool = True,
         ramp_steps: int = 0,
         ramp_start: int = 0,
+        source: LambdaSource | None = None,
     ) -> None:
         self.lam = check_lambda(lam)
-        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start)
+        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start, source)
         self.value, self.adversaries = value, adversaries
         self.coplayers = list(coplayers)
         self.gamma, self.rng, self.greedy = gamma, rng, greedy
@@ -185,11 +190,12 @@ class ExactPowerReward:
         fraction: float = 1.0,
         ramp_steps: int = 0,
         ramp_start: int = 0,
+        source: LambdaSource | None = None,
     ) -> None:
         if not 0 < fraction <= 1:
             raise ValueError(f"fraction must be in (0, 1], got {fraction}")
         self.lam = check_lambda(lam)
-        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start)
+        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start, source)
         self.game, self.ego, self.actors, self.rng = game, ego, actors, rng
         self.aggregate: Aggregate = aggregate
         self.fraction = fraction
@@ -366,6 +372,7 @@ class PRIM(Method):
                 "fraction": cfg.exact_power_fraction,
                 "ramp_steps": cfg.lambda_ramp_steps,
                 "ramp_start": cfg.lambda_ramp_start,
+                "source": ctx.lambda_source,
             }
             if cfg.power_estimator == "exact":
                 return None, ExactPowerReward(cfg.lam, ctx.game, ctx.ego, ctx.actors, ctx.rng, cfg.aggregate, **kw)
@@ -384,4 +391,5 @@ class PRIM(Method):
             greedy=greedy,
             ramp_steps=cfg.lambda_ramp_steps,
             ramp_start=cfg.lambda_ramp_start,
+            source=ctx.lambda_source,
         )

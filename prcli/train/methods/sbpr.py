@@ -13,7 +13,8 @@ import numpy as np
 from prcli.errors import check_lambda
 from prcli.games.actors import Actor, observe, sample_actions
 from prcli.train.hooks import ActionHook, RewardHook
-from prcli.train.methods.base import EgoContext, Method, MethodConfig
+from prcli.train.methods.base import EgoContext, LambdaSourceLike, Method, MethodConfig
+from prcli.train.methods.prim import LambdaRamp
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv
@@ -31,15 +32,35 @@ class SBPRAdversaryInjection:
         greedy: inject the adversary's argmax action (its estimate of the worst action) instead of a draw.
     """
 
-    def __init__(self, adversaries: Mapping[int, Actor], p: float, rng: np.random.Generator, *, greedy: bool = True) -> None:
+    def __init__(
+        self,
+        adversaries: Mapping[int, Actor],
+        p: float,
+        rng: np.random.Generator,
+        *,
+        greedy: bool = True,
+        ramp_steps: int = 0,
+        ramp_start: int = 0,
+        source: LambdaSourceLike | None = None,
+    ) -> None:
         self.adversaries = dict(adversaries)
         self.p = check_lambda(p, upper=1.0, name="SBPR injection probability p (= lambda)")
+        # p's schedule: p throughout by default; 0 before ramp_start; a task floor's λ with a source
+        self.ramp = LambdaRamp(p, ramp_steps, ramp_start, source)
         self.rng, self.greedy = rng, greedy
         self.coplayers = np.array(sorted(self.adversaries))
         self.target = np.zeros(0, dtype=int)
         self.injected = 0
-        self.steps = 0
         self._reported = 0
+
+    @property
+    def steps(self) -> int:
+        """The ego's env steps seen (p's schedule's clock; the trainer restores it on resume)."""
+        return self.ramp.steps
+
+    @steps.setter
+    def steps(self, value: int) -> None:
+        self.ramp.steps = value
 
     def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
         if len(self.target) != env.num_envs:
@@ -47,8 +68,8 @@ class SBPRAdversaryInjection:
         self.target[env_ids] = self.rng.choice(self.coplayers, size=len(env_ids))
 
     def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
-        inject = self.rng.random(len(states)) < self.p
-        self.steps += len(states)
+        inject = self.rng.random(len(states)) < self.ramp.weight()
+        self.ramp.steps += len(states)
         for j in self.coplayers:
             rows = np.flatnonzero(inject & (self.target == j))
             if len(rows):
@@ -78,11 +99,18 @@ class SBPR(Method):
             problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
         if cfg.power_estimator != "counterfactual":
             problems.append("power_estimator: applies to PRIM only (SBPR estimates no power)")
-        for key in ("lambda_ramp_steps", "lambda_ramp_start"):
-            if getattr(cfg, key):
-                problems.append(f"{key}: applies to PRIM only (SBPR's λ is an injection probability)")
         return problems
 
     def hooks(self, ctx: EgoContext) -> tuple[ActionHook | None, RewardHook | None]:
         greedy = ctx.cfg.adversary_sampling == "greedy"
-        return SBPRAdversaryInjection(ctx.adversaries, ctx.cfg.lam, ctx.rng, greedy=greedy), None
+        cfg = ctx.cfg
+        injection = SBPRAdversaryInjection(
+            ctx.adversaries,
+            cfg.lam,
+            ctx.rng,
+            greedy=greedy,
+            ramp_steps=cfg.lambda_ramp_steps,
+            ramp_start=cfg.lambda_ramp_start,
+            source=ctx.lambda_source,
+        )
+        return injection, None
