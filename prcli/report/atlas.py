@@ -1,4 +1,4 @@
-"""``prcli atlas``: the power atlas of the benchmark kitchens, one row per layout × method (issue 21, point 3).
+"""``prcli atlas``: the power atlas of the benchmark kitchens, one row per layout × method.
 
 Each row is a sweep row of one game (``sweep_row.json``'s game and method); its cells are means ± std over
 seeds (``numpy.std``, ddof = 0) of

@@ -1,7 +1,7 @@
 """Summaries and the JSON of a :class:`prcli.evaluate.diagnose.Diagnosis` (``prcli diagnose --json``).
 
 The JSON is ``{"run", "lambda", "episode": [...], "summary": {agent: {...}}, "samples": {...}}``; the
-episode rows and the per-agent summary have exactly the fields of issue 13, and everything else — the
+episode rows and the per-agent summary have fixed fields (the diagnosis table's columns), and everything else — the
 sampled states, their summaries by source, the split by time left, the catastrophic steps and the setup —
 lives in ``samples``.
 """

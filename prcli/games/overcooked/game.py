@@ -239,7 +239,7 @@ class OvercookedGame(SimulatorStep, Game):
 
         A finite-horizon value is not Markov in the simulator's encoding, which carries time only as the
         urgency bit (T − t < 40): a time-blind critic cannot tell a delay that costs a soup at the horizon
-        from one that costs a step (issue 13's diagnosis). Policies trained with it need it to evaluate.
+        from one that costs a step. Policies trained with it need it to evaluate.
         """
         self.time_feature = True
         self._obs_shape = (encoding.N_LAYERS + 1, *self._obs_shape[1:])
