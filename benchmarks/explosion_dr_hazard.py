@@ -4,7 +4,7 @@ Uniformly random chefs (the policies PPO starts from) play episodes from the kit
 from ``game.random_state`` starts (what ``dr_source: random`` uses); printed per start: the share of
 episodes with at least one explosion (with a 95% Wilson interval), explosions per episode and per
 step, and how many random starts already hold a mixed pot. A measurement, not a timing: REPORT,
-"Table 5 at the paper's procedure", uses it to explain why random-state DR taught no Explosion team
+"Claim 3", uses it to explain why random-state DR taught no Explosion team
 to cook (``configs/pilots/explosion_dr.yaml``).
 
     python benchmarks/explosion_dr_hazard.py                 # 1000 episodes per start, seed 0

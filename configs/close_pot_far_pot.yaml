@@ -1,7 +1,7 @@
 # Overcooked Close-Pot-Far-Pot (Sec. 7.2 of the paper): both chefs learn, each with a learned adversary
 # for the other. Base config of configs/table4_close_pot_far_pot.yaml (issue 5). The paper gives no PPO
-# settings for the kitchen; these come from the pilots in configs/pilots/ (results/REPORT.md, 'Training
-# in the kitchen'): tune_r9 reached 7 soups from the start state at 161k steps per chef.
+# settings for the kitchen; these come from the pilots in configs/pilots/ (results/REPORT.md, 'Set-up'; results/archive/
+# README.md): tune_r9 reached 7 soups from the start state at 161k steps per chef.
 env: close_pot_far_pot
 lambda: 0.25
 total_steps: 241_920            # env steps per chef: 18 iterations (the sweep budget, issue 5 §6)

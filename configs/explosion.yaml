@@ -1,7 +1,7 @@
 # Overcooked Explosion (Sec. 7.3 of the paper): Close-Pot-Far-Pot where mixing ingredients costs the
 # team P = -100000. Both chefs learn, each with a learned adversary for the other. Base config of
 # configs/table5_explosion.yaml (issue 5): the PPO settings of configs/close_pot_far_pot.yaml (from the
-# kitchen pilots, results/REPORT.md 'Training in the kitchen'), plus a curriculum on the penalty
+# kitchen pilots, results/REPORT.md 'Set-up'), plus a curriculum on the penalty
 # (penalty_ramp_steps): from the start, -1e5 buried the soups' signal (pilots explosion_r1/r2).
 env: explosion
 lambda: 0.0001                  # Fig. 5 and Table 5

@@ -1,11 +1,11 @@
 # Beyond the paper's Table 4 (issue 13): PRIM with the task-only value net in its power estimate, at the
 # tables' procedure and budget (configs/table4_close_pot_far_pot.yaml). The critic check (`prcli diagnose
-# --critic-rollouts`, results/REPORT.md "The critic against Monte Carlo returns") found that PRIM's own
+# --critic-rollouts`, results/REPORT.md "Why PRIM's estimate is blind") found that PRIM's own
 # critic learns the regularised return and sees a third or less of the value a deviation destroys, and
 # that the task value net on TD(0.95) targets roughly doubles the estimate on the training distribution
 # (484k pilots, configs/pilots/estimate_fix.yaml). Whether that lowers the ground-truth power is what
 # this row measures, beside Table 4's PRIM row (same seeds).
-# Measured (2-seed pilot, `--seeds 0,1`, 2026-12-17; results/REPORT.md "The critic against Monte Carlo returns"): it does
+# Measured (2-seed pilot, `--seeds 0,1`, 2026-12-17; results/REPORT.md "Why PRIM's estimate is blind"): it does
 # not: determinised team power 6,360 / 7,900 against Table 4's PRIM 580 / 5,240 on the same seeds, and its training
 # estimate is 0.08-0.57 of the stochastic truth, no closer than PRIM's own critic. Not extended to 5 seeds.
 #   git worktree add --detach ../snap HEAD && cd ../snap
@@ -71,7 +71,7 @@ rows:
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
-    # Measured (2 seeds, 2026-12-17, results/REPORT.md "PRIM that sees the power"): the task is learnt (det. 140, team
+    # Measured (2 seeds, 2026-12-17, results/REPORT.md "PRIM with the exact power"): the task is learnt (det. 140, team
     # power 5-10k at iteration 44); as λ rises past ~0.03 the power falls to 720-1,020 at task 60 (iterations 52-60),
     # and at λ = 0.1 the task collapses to 0 on both seeds (final det. task 0, power 0). So the two smaller λ below.
   prim_exact_late_lam0.05:
@@ -106,7 +106,7 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
-    # Measured (5 seeds, 2026-12-17, results/REPORT.md "PRIM that sees the power"): task 116 ± 23 (0.94x the baseline's),
+    # Measured (5 seeds, 2026-12-17, results/REPORT.md "PRIM with the exact power"): task 116 ± 23 (0.94x the baseline's),
     # team power 2,060 ± 422 determinised (0.54x) and 1,329-1,575 stochastic (0.49-0.54x), objective at λ = 0.25 -283.
   # λ = 0.05 with DR from one-step deviations of visited states (Table 5's DR source) instead of random states:
   # exact power is the loss after a co-player's one-step deviation under the current policies, and these DR episodes
@@ -147,7 +147,7 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
-    # Measured (2 seeds, 2026-12-18, results/REPORT.md "PRIM that sees the power"): both teams cook 7 soups at team
+    # Measured (2 seeds, 2026-12-18, results/REPORT.md "PRIM with the exact power"): both teams cook 7 soups at team
     # power 5-7k up to iteration 52, stop cooking at iteration 56 (λ ≈ 0.037, where λ·power ≈ the task) and never
     # come back: final task 0 / 20 determinised, 4 / 16 stochastic. Between λ = 0.05 and 0.075 the task falls off a
     # cliff, as at λ = 0.1. Not extended.

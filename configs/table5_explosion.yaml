@@ -1,8 +1,7 @@
 # Table 5 and Fig. 5a-c of Li & Dennis (AAMAS 2023): Overcooked Explosion at λ = 0.0001, 5 seeds as in the
 # paper (the interact-oracle row: 3 trials, as in the paper), with the procedure and budget of
 # configs/table4_close_pot_far_pot.yaml (issue 13): 1.2M env steps per chef, DR 0.5 -> 0.1, target KL 0.02
-# and an entropy floor 0.01 -> 0.005, with two differences, both measured (REPORT, "Table 5 at the
-# paper's procedure"; configs/pilots/explosion_dr.yaml):
+# and an entropy floor 0.01 -> 0.005, with two differences, both measured (REPORT, "Claim 3"; configs/pilots/explosion_dr.yaml):
 #   * DR starts episodes one step after a random co-player deviation from a visited state
 #     (dr_source: deviation), not from random states. From random states no team learnt to cook:
 #     baseline seed 0 had task 0 at all 23 evaluations of 1.2M steps, SBPR seed 0 through 874k, PRIM

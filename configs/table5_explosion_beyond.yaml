@@ -57,7 +57,7 @@ rows:
     lambda_ramp_steps: 302_400
     penalty_ramp_start: 302_400
     penalty_ramp_steps: 302_400
-    # Measured (5 seeds, 2026-12-18, results/REPORT.md "PRIM that sees the power"): every seed cooks (first at
+    # Measured (5 seeds, 2026-12-18, results/REPORT.md "PRIM with the exact power"): every seed cooks (first at
     # iterations 8-20; seeds 1 and 4 now too), task 128 ± 24 (issue 20's target: at least 97), team power 5,016 ± 2,228
     # determinised, at most 3,689 per chef stochastic on every seed (target: at most 1e4). The explosions stop by
     # iteration 8-22 with no penalty in the reward (a mixed pot spoils the soup anyway).

@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'baseline_dr07' (results/REPORT.md, 'Training in the kitchen').
+# Kitchen learning pilot 'baseline_dr07' (results/REPORT.md, 'Set-up'; results/archive/README.md).
 #   prcli train --config configs/pilots/baseline_dr07.yaml --out results/runs/pilots/baseline_dr07
 # Its measured metrics.jsonl / eval.json are in results/pilots/baseline_dr07/.
 env: close_pot_far_pot

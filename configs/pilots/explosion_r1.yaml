@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'explosion_r1' (results/REPORT.md, 'Training in the kitchen'): task-only baseline in
+# Kitchen learning pilot 'explosion_r1' (results/REPORT.md, 'Set-up'; results/archive/README.md): task-only baseline in
 # Explosion with the Close-Pot-Far-Pot settings. Stopped after 8 iterations: still exploding every episode.
 #   prcli train --config configs/pilots/explosion_r1.yaml --out results/runs/pilots/explosion_r1
 method: baseline

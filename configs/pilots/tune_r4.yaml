@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'tune_r4' (results/REPORT.md, 'Training in the kitchen').
+# Kitchen learning pilot 'tune_r4' (results/REPORT.md, 'Set-up'; results/archive/README.md).
 #   prcli train --config configs/pilots/tune_r4.yaml --out results/runs/pilots/tune_r4
 # Its measured metrics.jsonl / eval.json are in results/pilots/tune_r4/.
 env: close_pot_far_pot

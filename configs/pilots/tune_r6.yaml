@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'tune_r6' (results/REPORT.md, 'Training in the kitchen'): R2 with shaping 1 instead of 3.
+# Kitchen learning pilot 'tune_r6' (results/REPORT.md, 'Set-up'; results/archive/README.md): R2 with shaping 1 instead of 3.
 # Shaping 3 is a trap: 3 × 3 per ingredient placed pays 54 for filling both pots, more than a soup (20).
 # Stopped at 12 iterations: the chefs farmed the simulator's dish + soup pickup shaping with worthless
 # one-ingredient and mixed soups (results/pilots/strategies.md); the shaping was fixed after it.

@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'tune_r7' (results/REPORT.md, 'Training in the kitchen'): R6 with DR 0 (every episode from the start state).
+# Kitchen learning pilot 'tune_r7' (results/REPORT.md, 'Set-up'; results/archive/README.md): R6 with DR 0 (every episode from the start state).
 # Stopped at 12 iterations: greedy chefs delivered 14 worthless (value 0) soups per episode, farming the
 # simulator's pickup shaping (results/pilots/strategies.md); the shaping was fixed after it.
 #   prcli train --config configs/pilots/tune_r7.yaml --out results/runs/pilots/tune_r7

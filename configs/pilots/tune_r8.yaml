@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'tune_r8' (results/REPORT.md, 'Training in the kitchen'): R6 with the fixed shaping (no pickup bonus for worthless soups).
+# Kitchen learning pilot 'tune_r8' (results/REPORT.md, 'Set-up'; results/archive/README.md): R6 with the fixed shaping (no pickup bonus for worthless soups).
 #   prcli train --config configs/pilots/tune_r8.yaml --out results/runs/pilots/tune_r8
 env: close_pot_far_pot
 method: baseline

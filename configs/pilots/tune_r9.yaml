@@ -1,4 +1,4 @@
-# Kitchen learning pilot 'tune_r9' (results/REPORT.md, 'Training in the kitchen'): R8 with DR 0 (every episode from the start state).
+# Kitchen learning pilot 'tune_r9' (results/REPORT.md, 'Set-up'; results/archive/README.md): R8 with DR 0 (every episode from the start state).
 #   prcli train --config configs/pilots/tune_r9.yaml --out results/runs/pilots/tune_r9
 env: close_pot_far_pot
 method: baseline
