@@ -88,7 +88,7 @@ def main() -> None:
     elif args.policy == "run":
         from pathlib import Path
 
-        from prcli.train.rundir import load_run_actors
+        from prcli.train.run_actors import load_run_actors
 
         _, game, actors = load_run_actors(Path(args.run))
     else:

@@ -30,7 +30,7 @@ from prcli.games import Game, MarkovGame, load_game, random_markov_game
 from prcli.games.actors import Actor, ModelActor, UniformActor
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.networks import policy_kwargs
-from prcli.train.rundir import load_adversaries, load_run_actors
+from prcli.train.run_actors import load_adversaries, load_run_actors
 
 KITCHEN_ACTIONS = ["N", "E", "S", "W", "STAY", "INTERACT"]
 

@@ -36,7 +36,8 @@ sys.path.insert(0, str(ROOT))
 from prcli.games.actors import observe, sample_actions  # noqa: E402
 from prcli.train.methods.prim import ExactPowerReward, PrimPowerReward  # noqa: E402
 from prcli.train.power_net import PowerNet  # noqa: E402
-from prcli.train.rundir import load_run_actors, load_run_adversaries, load_run_values  # noqa: E402
+from prcli.train.run_actors import load_run_actors  # noqa: E402
+from prcli.train.run_estimators import load_run_adversaries, load_run_values  # noqa: E402
 
 DEFAULT_RUNS = [
     ROOT / "results/sweeps/table4_close_pot_far_pot_1200k/prim__lam0.25__seed0",

@@ -156,7 +156,7 @@ def test_exact_values_make_the_exhaustive_estimate_the_truth(game_file: Path) ->
 
 def test_kitchen_scripted_truth_is_prcli_evals_and_a_perfect_critic_finds_it() -> None:
     """Close-Pot-Far-Pot with scripted chefs: the engine's per-step truth sums to `prcli eval`'s power."""
-    from prcli.train.rundir import scripted_actors
+    from prcli.games.overcooked.scripted import scripted_actors
 
     game = load_game("close_pot_far_pot")
     actors = scripted_actors(game, "assembly_line")  # power 160 on player_0, 1140 on player_1
@@ -180,7 +180,7 @@ def test_sampled_state_truth_matches_deviation_power_from_that_state() -> None:
     game = load_game("close_pot_far_pot")
     from prcli.evaluate.diagnose import _engine_deviations, _truth
     from prcli.evaluate.engine import deviation_power
-    from prcli.train.rundir import scripted_actors
+    from prcli.games.overcooked.scripted import scripted_actors
 
     actors = scripted_actors(game, "one_shared")
     starts = [game.random_state(np.random.default_rng(k)) for k in range(3)]

@@ -6,7 +6,7 @@ import pytest
 
 from prcli.evaluate.strategy import SoupRecord, classify, read_strategy
 from prcli.games import load_game
-from prcli.train.rundir import scripted_actors
+from prcli.games.overcooked.scripted import scripted_actors
 
 
 @pytest.mark.parametrize(

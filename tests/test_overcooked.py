@@ -664,7 +664,7 @@ def test_time_feature_adds_one_time_left_layer_and_keeps_the_rest() -> None:
 
 def test_a_time_feature_run_trains_and_loads_with_its_observation(tmp_path: Path) -> None:
     from prcli.train.config import load_config
-    from prcli.train.rundir import load_run_actors
+    from prcli.train.run_actors import load_run_actors
     from prcli.train.runs import start_run
 
     cfg = load_config(

@@ -9,8 +9,8 @@ import numpy as np
 from PIL import Image
 
 from prcli.games import load_game
+from prcli.games.overcooked.scripted import scripted_actors
 from prcli.report.render import CHEF_COLOURS, TILE_SCALE, frame_lines, render_episode
-from prcli.train.rundir import scripted_actors
 
 
 def test_kitchen_frames_are_large_labelled_and_headed(tmp_path: Path) -> None:

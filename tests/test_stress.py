@@ -228,7 +228,7 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_trained_run_dirs(tiny_run: Path) -> None:
-    from prcli.train.rundir import load_adversaries
+    from prcli.train.run_actors import load_adversaries
 
     xx = ["--policy", "player_0=X", "--policy", "player_1=X"]  # the trained agents play Y (no power): force X
     out = _stress_json([str(tiny_run), str(tiny_run), *xx, "--fault", "adversarial", "--fault", "learned", "--episodes", "10"])

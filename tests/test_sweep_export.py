@@ -22,7 +22,7 @@ from prcli.errors import PrcliError
 from prcli.experiments.git import GitTarget, code_version
 from prcli.experiments.sweep_spec import load_sweep
 from prcli.train.model_files import OPTIMIZER_ENTRY, is_slim
-from prcli.train.rundir import load_run_actors
+from prcli.train.run_actors import load_run_actors
 
 runner = CliRunner()
 ASSETS = Path(__file__).parent / "assets"
@@ -371,7 +371,7 @@ def test_evaluate_stochastic_writes_what_prcli_eval_does_and_the_export_carries_
 
 
 def test_stochastic_eval_matches_reads_episodes_and_samples(tmp_path: Path) -> None:
-    from prcli.train.rundir import stochastic_eval_matches
+    from prcli.train.stochastic_eval import stochastic_eval_matches
 
     path = tmp_path / "eval_stochastic.json"
     assert not stochastic_eval_matches(tmp_path, 5, 16)  # none yet

@@ -80,9 +80,9 @@ def kitchen_strategies(out: Path, log: Log, lam: float = 0.25) -> dict[str, Any]
     """
     from prcli.evaluate.evaluation import evaluate
     from prcli.games import load_game
+    from prcli.games.overcooked.scripted import scripted_actors
     from prcli.io import atomic_write_json, atomic_write_text
     from prcli.report.render import render_episode
-    from prcli.train.rundir import scripted_actors
 
     game = load_game(KITCHEN)
     a0, a1 = game.agents

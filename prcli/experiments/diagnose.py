@@ -1,6 +1,7 @@
 """``prcli diagnose`` on a run directory: its policies, critics and adversaries, into the diagnosis.
 
-Loading is :mod:`prcli.train.rundir`'s; the diagnosis is :func:`prcli.evaluate.diagnose.diagnose`.
+The run's policies are loaded by :mod:`prcli.train.run_actors`, its PRIM estimate by
+:mod:`prcli.train.run_estimators`; the diagnosis is :func:`prcli.evaluate.diagnose.diagnose`.
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ import numpy as np
 
 from prcli.evaluate.critic_check import critic_check
 from prcli.evaluate.diagnose import Diagnosis, diagnose, training_states
-from prcli.train.rundir import load_run_actors, load_run_adversaries, load_run_power_estimators, load_run_values
+from prcli.train.run_actors import load_run_actors
+from prcli.train.run_estimators import load_run_adversaries, load_run_power_estimators, load_run_values
 
 
 def diagnose_run(run_dir: Path, *, samples: int = 64, seed: int = 0, critic_rollouts: int = 0) -> Diagnosis:

@@ -34,7 +34,8 @@ from prcli.experiments.sweep_spec import RunSpec, Sweep, config_diff
 from prcli.experiments.sweep_worker import FAILED, RUNNING, Job, execute, record_failure
 from prcli.io import atomic_write_json
 from prcli.train.config import load_config
-from prcli.train.rundir import RunDir, checkpoint_progress, stochastic_eval_matches
+from prcli.train.rundir import RunDir, checkpoint_progress
+from prcli.train.stochastic_eval import stochastic_eval_matches
 
 BACKENDS = ("local", "ray")
 ROW_FILE, SWEEP_FILE = "sweep_row.json", "sweep.json"

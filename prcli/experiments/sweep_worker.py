@@ -71,7 +71,7 @@ def execute(job: Job) -> dict[str, Any]:
     try:
         final, how = run_or_reuse(TrainConfig.model_validate(job.config), run_dir, progress=False)
         if job.stochastic_eval is not None:
-            from prcli.train.rundir import stochastic_eval_matches, write_stochastic_eval
+            from prcli.train.stochastic_eval import stochastic_eval_matches, write_stochastic_eval
 
             episodes, samples = job.stochastic_eval
             if not stochastic_eval_matches(run_dir, episodes, samples):

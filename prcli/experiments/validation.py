@@ -22,7 +22,8 @@ from prcli.games import load_game
 from prcli.io import atomic_write_json, atomic_write_text, read_yaml_mapping
 from prcli.train.config import load_config
 from prcli.train.methods import METHODS, MethodName
-from prcli.train.rundir import load_run_actors, run_name
+from prcli.train.run_actors import load_run_actors
+from prcli.train.rundir import run_name
 from prcli.train.runs import run_or_reuse
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from prcli.errors import PrcliError
 from prcli.games.actors import Actor, observe, sample_actions
+from prcli.games.base import Game
 from prcli.games.overcooked.game import OvercookedGame
 from prcli.games.overcooked.state import DIRECTIONS, Item, KitchenState, Pos, Soup, ingredients_of
 
@@ -176,6 +177,15 @@ STRATEGIES: dict[str, Callable[..., tuple[ScriptedChef, ScriptedChef]]] = {
     "one_shared": one_shared,
     "both_private": both_private,
 }
+
+
+def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
+    """Both chefs of a kitchen playing one of :data:`STRATEGIES` (e.g. ``one_shared``), keyed by agent index."""
+    if not game.is_kitchen:
+        raise PrcliError(f"scripted strategies are for the Overcooked kitchens; {game.name!r} is not one")
+    if strategy not in STRATEGIES:
+        raise PrcliError(f"unknown strategy {strategy!r}; expected one of {sorted(STRATEGIES)}")
+    return dict(enumerate(STRATEGIES[strategy](game)))
 
 
 class EpisodeResult(NamedTuple):
