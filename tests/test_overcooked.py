@@ -463,7 +463,7 @@ def test_render_and_eval_scripted_kitchen(tmp_path: Path) -> None:
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written
     assert runner.invoke(app, [*other, "--force"]).exit_code == 0 and json.loads((out / "power.json").read_text()) != summary
     bad = runner.invoke(app, ["render", "--env", "attack_defense", "--out", str(tmp_path / "x")])
-    assert bad.exit_code == 2 and "has no renderer" in bad.stderr and not (tmp_path / "x").exists()
+    assert bad.exit_code == 2 and "is not an Overcooked kitchen" in bad.stderr and not (tmp_path / "x").exists()
     bad = runner.invoke(app, ["eval", "--env", "close_pot_far_pot", "--scripted", "nope"])
     assert bad.exit_code == 2 and "unknown strategy 'nope'" in bad.stderr
 

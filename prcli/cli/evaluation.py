@@ -159,6 +159,11 @@ def render_cmd(
     from prcli.train.rundir import resolve_actors
 
     cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    if not game.is_kitchen:
+        raise PrcliError(
+            f"{game.name!r} is not an Overcooked kitchen: `prcli render` draws kitchens only; `prcli eval` gives this "
+            "game's ground truth (task, power on each agent) and `prcli diagnose RUN_DIR` its power step by step"
+        )
     if out is None:
         out = run_dir / "render" if run_dir is not None else Path("results/renders") / f"{game.name}_{scripted or 'policy'}"
     with no_clobber(force, hint="render elsewhere with --out"):
@@ -199,7 +204,11 @@ def strategy_cmd(
         for rec in records:
             _, game, actors = load_run_actors(rec.run_dir)
             if not isinstance(game, OvercookedGame):
-                raise PrcliError(f"{rec.run_dir}: strategies are read in kitchens only, not in {game.name!r}")
+                raise PrcliError(
+                    f"{rec.run_dir}: {game.name!r} is not an Overcooked kitchen: strategies (assembly line, one shared, "
+                    f"both private) are read in kitchens only; `prcli eval {rec.run_dir}` gives its greedy first actions "
+                    "and ground truth"
+                )
             reading = read_strategy(game, actors)
             atomic_write_json(RunDir(rec.run_dir).strategy, reading.to_json())
             readings.append((rec.run_dir.name, rec.display, rec.seed, reading))

@@ -12,6 +12,15 @@ from rich.table import Table
 
 from prcli.cli.common import AggOpt, EgoOpt, ForceOpt, GameArg, GammaOpt, boundary, check_gamma, console, print_table
 from prcli.errors import PrcliError
+from prcli.exact.state_space import DEFAULT_MAX_PAIRS, DEFAULT_MAX_STATES
+
+MaxStatesOpt = Annotated[
+    int,
+    typer.Option(
+        "--max-states",
+        help="Refuse a game with more reachable states (counted first, breadth first, under every joint action).",
+    ),
+]
 
 
 @boundary
@@ -55,14 +64,27 @@ def solve_cmd(
     aggregate: AggOpt = "mean",
     gamma: GammaOpt = 1.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of tables.")] = False,
+    max_states: MaxStatesOpt = DEFAULT_MAX_STATES,
 ) -> None:
-    """Exact task value, power and regularised objective of each pure ego action."""
+    """Exact task value, power and regularised objective of each pure ego action.
+
+    The game's reachable states are counted first (breadth first, every joint action): past --max-states it
+    refuses in one line, before any value is computed. Small games (matrix, coin division, Markov, tiny
+    PettingZoo envs) fit; a kitchen does not: `prcli eval` gives its ground truth along a policy instead.
+    """
     from prcli.exact.power import check_aggregate
     from prcli.exact.solve import solve
     from prcli.games import load_game
 
+    g = load_game(game)
     sol = solve(
-        load_game(game), lambdas, ego=ego, lambda_max=lambda_max, gamma=check_gamma(gamma), aggregate=check_aggregate(aggregate)
+        g,
+        lambdas,
+        ego=ego,
+        lambda_max=lambda_max,
+        gamma=check_gamma(gamma),
+        aggregate=check_aggregate(aggregate),
+        max_states=max_states,
     )
     out = sol.to_json()
     if as_json:
@@ -88,15 +110,34 @@ def equilibrium_cmd(
     aggregate: AggOpt = "mean",
     gamma: GammaOpt = 1.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    max_states: MaxStatesOpt = DEFAULT_MAX_STATES,
+    max_pairs: Annotated[
+        int,
+        typer.Option(
+            "--max-pairs",
+            help="Refuse a game with more (state, joint action) pairs at its non-terminal states (each a stage payoff).",
+        ),
+    ] = DEFAULT_MAX_PAIRS,
 ) -> None:
-    """Find a pure power-regularising equilibrium (Definition 3) by backward induction, or say none is pure."""
+    """Find a pure power-regularising equilibrium (Definition 3) by backward induction, or say none is pure.
+
+    The reachable states and their (state, joint action) pairs are counted first: past --max-states or
+    --max-pairs it refuses in one line, before any stage is solved.
+    """
     from prcli.errors import check_lambda
     from prcli.exact.equilibrium import describe_policy, find_pure_pre
     from prcli.exact.power import check_aggregate
     from prcli.games import load_game
 
     g = load_game(game)
-    res = find_pure_pre(g, check_lambda(lam), gamma=check_gamma(gamma), aggregate=check_aggregate(aggregate))
+    res = find_pure_pre(
+        g,
+        check_lambda(lam),
+        gamma=check_gamma(gamma),
+        aggregate=check_aggregate(aggregate),
+        max_states=max_states,
+        max_pairs=max_pairs,
+    )
     out = {
         "game": g.name,
         "lambda": lam,

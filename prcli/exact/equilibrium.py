@@ -23,9 +23,9 @@ import numpy as np
 from scipy.optimize import linprog
 
 from prcli.errors import PrcliError, check_lambda
-from prcli.exact.adversarial_games import reachable_states, remaining_steps
 from prcli.exact.policies import DefaultPolicy, TabularPolicy
 from prcli.exact.power import Aggregate, ExactPower, check_aggregate
+from prcli.exact.state_space import DEFAULT_MAX_PAIRS, DEFAULT_MAX_STATES, StateSpace, bounded_state_space
 from prcli.games.base import Game, JointAction
 
 TOL = 1e-9
@@ -155,7 +155,15 @@ def _stage_equilibria(game: Game, stage: _Stage, lam: float, aggregate: Aggregat
     return out
 
 
-def find_pure_pre(game: Game, lam: float, gamma: float = 1.0, aggregate: Aggregate = "mean") -> PREResult:
+def find_pure_pre(
+    game: Game,
+    lam: float,
+    gamma: float = 1.0,
+    aggregate: Aggregate = "mean",
+    *,
+    max_states: int = DEFAULT_MAX_STATES,
+    max_pairs: int = DEFAULT_MAX_PAIRS,
+) -> PREResult:
     """Find a pure λ-power-regularising equilibrium (Definition 3) by backward induction.
 
     Among several pure stage equilibria at a state, the one with the highest total regularised value
@@ -166,6 +174,8 @@ def find_pure_pre(game: Game, lam: float, gamma: float = 1.0, aggregate: Aggrega
         lam: the regularisation weight λ >= 0.
         gamma: discount on task reward and on the power penalty, in [0, 1].
         aggregate: how powers over several co-players combine ("mean", "sum" or "max").
+        max_states: refuse (:class:`~prcli.exact.state_space.StateSpaceTooLarge`) a game with more reachable states.
+        max_pairs: refuse a game with more (non-terminal state, joint action) pairs, each a stage payoff.
     """
     lam = check_lambda(lam)
     aggregate = check_aggregate(aggregate)
@@ -173,9 +183,17 @@ def find_pure_pre(game: Game, lam: float, gamma: float = 1.0, aggregate: Aggrega
         raise PrcliError(f"gamma must be in [0, 1], got {gamma}")
     if game.num_agents < 2:
         raise PrcliError(f"power needs at least 2 agents, got {game.num_agents} in {game.name!r}")
-    depth: dict[Hashable, int] = {}
-    states = [s for s in reachable_states(game) if not game.is_terminal(s)]
-    levels = sorted({remaining_steps(game, s, depth) for s in states})
+    space = bounded_state_space(game, command="prcli equilibrium", max_states=max_states, max_pairs=max_pairs)
+    with space.installed():
+        return _backward_induction(game, space, lam, gamma, aggregate)
+
+
+def _backward_induction(game: Game, space: StateSpace, lam: float, gamma: float, aggregate: Aggregate) -> PREResult:
+    """Stage equilibria leaves first (each level's states never feed each other)."""
+    space.leaves_first()  # fills space.depth, iteratively
+    states = [s for s in space.states if not game.is_terminal(s)]  # breadth-first order within a level
+    depth = space.depth
+    levels = sorted({depth[s] for s in states})
     table: dict[tuple[int, Hashable], np.ndarray] = {}
     ambiguous: list[Hashable] = []
     for level in levels:
@@ -184,7 +202,7 @@ def find_pure_pre(game: Game, lam: float, gamma: float = 1.0, aggregate: Aggrega
         for state in (s for s in states if depth[s] == level):
             eqs = _stage_equilibria(game, _stage(game, ev, state, lam), lam, aggregate)
             if not eqs:
-                return _failure(game, lam, state, ambiguous)
+                return _failure(game, space, lam, state, ambiguous)
             if len(eqs) > 1:
                 ambiguous.append(state)
             profile, _ = max(eqs, key=lambda e: round(float(e[1].sum()), 9))  # max keeps the first on ties
@@ -205,8 +223,15 @@ def find_pure_pre(game: Game, lam: float, gamma: float = 1.0, aggregate: Aggrega
     )
 
 
-def _failure(game: Game, lam: float, state: Hashable, ambiguous: list[Hashable]) -> PREResult:
-    later = set(reachable_states(game, [state])) - {state}
+def _failure(game: Game, space: StateSpace, lam: float, state: Hashable, ambiguous: list[Hashable]) -> PREResult:
+    later: set[Hashable] = set()
+    todo = [state]
+    while todo:
+        for nxt in space.successors(todo.pop()):
+            if nxt not in later:
+                later.add(nxt)
+                todo.append(nxt)
+    later.discard(state)
     choices = [s for s in ambiguous if s in later]
     head = f"no pure profile is a {lam:g}-power-regularised stage equilibrium at state {state!r} of {game.name!r}"
     if choices:

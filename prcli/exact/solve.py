@@ -14,9 +14,12 @@ from typing import Any
 from prcli.errors import check_lambda
 from prcli.exact.policies import DefaultPolicy, OverridePolicy, Policy
 from prcli.exact.power import Aggregate, ExactPower
+from prcli.exact.state_space import DEFAULT_MAX_STATES, StateSpace, bounded_state_space
 from prcli.games.base import Game
 
 TOL = 1e-9
+#: deeper than this, values are computed leaves first (each evaluator call then recurses one step only)
+RECURSION_SAFE_DEPTH = 50
 
 
 @dataclass(frozen=True)
@@ -73,14 +76,30 @@ class Solution:
 
 
 def action_values(
-    game: Game, ego: int, *, policy: Policy | None = None, gamma: float = 1.0, aggregate: Aggregate = "mean"
+    game: Game,
+    ego: int,
+    *,
+    policy: Policy | None = None,
+    gamma: float = 1.0,
+    aggregate: Aggregate = "mean",
+    space: StateSpace | None = None,
 ) -> list[ActionValue]:
-    """Task value and power of each of ``ego``'s pure actions at the start state(s)."""
+    """Task value and power of each of ``ego``'s pure actions at the start state(s).
+
+    ``space``: the game's counted state space (:func:`~prcli.exact.state_space.bounded_state_space`); where
+    it is deep, every value is computed leaves first, so no recursion runs deeper than one step.
+    """
     base = policy if policy is not None else DefaultPolicy(game)
     starts = [s for _, s in game.initial_distribution()]
+    order = space.leaves_first() if space is not None else []
+    deep = space is not None and max(space.depth.values(), default=0) > RECURSION_SAFE_DEPTH
     out = []
     for a, name in enumerate(game.action_names(ego)):
         ev = ExactPower(game, OverridePolicy(base, ego, a, game.num_actions(ego), starts), gamma, aggregate)
+        for state in order if deep else ():
+            for i in range(game.num_agents):
+                ev.value(state, i)
+            ev.power_utility(state, ego)
         out.append(ActionValue(name, ev.initial_value(ego), -ev.initial_power_utility(ego)))
     return out
 
@@ -124,12 +143,19 @@ def solve(
     lambda_max: float | None = None,
     gamma: float = 1.0,
     aggregate: Aggregate = "mean",
+    max_states: int = DEFAULT_MAX_STATES,
 ) -> Solution:
-    """Solve the ego's one-shot choice exactly for every λ in ``lambdas``."""
+    """Solve the ego's one-shot choice exactly for every λ in ``lambdas``.
+
+    The reachable states are counted first, up to ``max_states``
+    (:class:`~prcli.exact.state_space.StateSpaceTooLarge` past it, before any value is computed).
+    """
     lambdas = [check_lambda(x) for x in lambdas]
     lam_max = check_lambda(lambda_max if lambda_max is not None else max([1.0, *lambdas]), name="lambda-max")
     ego_idx = game.agent_index(ego)
-    actions = action_values(game, ego_idx, gamma=gamma, aggregate=aggregate)
+    space = bounded_state_space(game, command="prcli solve", max_states=max_states)
+    with space.installed():
+        actions = action_values(game, ego_idx, gamma=gamma, aggregate=aggregate, space=space)
     return Solution(
         game=game.name,
         ego=game.agents[ego_idx],

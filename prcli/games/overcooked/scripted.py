@@ -185,7 +185,16 @@ def scripted_actors(game: Game, strategy: str) -> dict[int, Actor]:
         raise PrcliError(f"scripted strategies are for the Overcooked kitchens; {game.name!r} is not one")
     if strategy not in STRATEGIES:
         raise PrcliError(f"unknown strategy {strategy!r}; expected one of {sorted(STRATEGIES)}")
-    return dict(enumerate(STRATEGIES[strategy](game)))
+    kitchen = cast(OvercookedGame, game)
+    shared = set(kitchen.regions[0]) & set(kitchen.regions[1])
+    if shared:
+        # the chefs plan around walls, not around each other: where they can meet they block each other (issue 37)
+        raise PrcliError(
+            f"scripted strategies are for kitchens whose chefs never share a cell (close_pot_far_pot, explosion); in "
+            f"{game.name!r} both can stand on {len(shared)} cells, where the scripted chefs (who plan around walls, "
+            "not around each other) would block each other: use --policy AGENT=ACTION or a trained run instead"
+        )
+    return dict(enumerate(STRATEGIES[strategy](kitchen)))
 
 
 class EpisodeResult(NamedTuple):
