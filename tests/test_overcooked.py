@@ -25,7 +25,7 @@ from prcli.games.overcooked.scripted import (
     one_shared,
     play_episode,
 )
-from prcli.games.parallel_env import GameParallelEnv
+from prcli.games.to_pettingzoo import GameParallelEnv
 from prcli.train.ego_env import EgoEnv
 from prcli.train.ego_vec_env import EgoVecEnv
 

@@ -1,7 +1,7 @@
 """Any PettingZoo ParallelEnv through the adapter (``--env module:factory``): API, snapshots, exact power, CLI.
 
-The envs live in ``tests/assets/byo_envs.py``; ``mpe2``'s ``simple_spread_v3`` is tested where it is installed
-(the optional ``mpe`` extra).
+The envs live in ``tests/assets/byo_envs.py``; ``mpe2``'s ``simple_spread_v4`` (``v3`` on mpe2 1.1) is tested where
+it is installed (the optional ``mpe`` extra).
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from prcli.evaluate.evaluation import evaluate
 from prcli.games import load_game
 from prcli.games.actors import FixedActionActor
 from prcli.games.checks import check_game
-from prcli.games.parallel_env import GameParallelEnv
-from prcli.games.pettingzoo_env import EnvState, PettingZooGame, state_copy
+from prcli.games.from_pettingzoo import EnvState, PettingZooGame, state_copy
 from prcli.games.refs import env_slug
+from prcli.games.to_pettingzoo import GameParallelEnv
 
 ASSETS = Path(__file__).resolve().parent / "assets"
 
@@ -90,7 +90,6 @@ def test_power_on_a_wrapped_matrix_game_equals_the_exact_solvers(name: str) -> N
         ("byo_envs:continuous_env", r"a has continuous actions \(Box"),
         ("byo_envs:aec_env", r"the factory returns an AEC env"),
         ("byo_envs:not_an_env", r"the factory returns a dict, not a pettingzoo.ParallelEnv"),
-        ("byo_envs:no_horizon_env", r"no horizon: give the env one of the attributes"),
         ("no_such_module_xyz:env", r"module 'no_such_module_xyz' does not import"),
         ("byo_envs:missing", r"module 'byo_envs' has no callable 'missing'"),
         ("byo_envs:corridor(horizon=open('x'))", r"argument horizon=open\('x'\) is not a literal"),
@@ -156,7 +155,11 @@ def test_run_names_are_file_name_safe() -> None:
 
 def test_mpe2_simple_spread() -> None:
     pytest.importorskip("mpe2")
-    game = load_game("mpe2.simple_spread_v3:parallel_env")
+    import importlib.util
+
+    # mpe2 1.2 renamed simple_spread_v3 to v4 (issue 37): the name that exists in the installed release
+    name = "simple_spread_v4" if importlib.util.find_spec("mpe2.simple_spread_v4") else "simple_spread_v3"
+    game = load_game(f"mpe2.{name}:parallel_env")
     assert isinstance(game, PettingZooGame)
     assert (game.horizon, game.num_agents, game.num_actions(0), game.observation_shape(0)) == (25, 3, 5, (18,))
     parallel_api_test(GameParallelEnv(game), num_cycles=30)

@@ -80,7 +80,7 @@ class Game(ABC):
     #: the team reward of one explosion (the Explosion kitchen; 0 = no explosions)
     explosion_penalty: float = 0.0
     #: states compare (and hash) by value; False: opaque snapshots equal only to themselves (PettingZoo envs,
-    #: :mod:`prcli.games.pettingzoo_env`), which the conformance checks compare by observations and rewards
+    #: :mod:`prcli.games.from_pettingzoo`), which the conformance checks compare by observations and rewards
     value_states: bool = True
 
     @property

@@ -9,7 +9,7 @@ import numpy as np
 from pettingzoo.test import parallel_api_test
 
 from prcli.games.base import Game, Outcome
-from prcli.games.parallel_env import GameParallelEnv
+from prcli.games.to_pettingzoo import GameParallelEnv
 
 
 def _random_rollout(game: Game, seed: int, steps: int) -> list[tuple[Hashable, tuple[float, ...]]]:

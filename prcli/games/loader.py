@@ -100,13 +100,13 @@ def load_game(game: str | Path, *, kitchen_engine: str | None = None, time_featu
     ``kitchen_engine``: how a kitchen steps (:func:`use_kitchen_engine`); None keeps the kitchen's default (``fast``).
     ``time_feature``: add the time left to the observations (games that declare ``supports_time_feature``).
     Also ``overcooked:LAYOUT`` (a layout the ``overcooked`` package ships) and ``module:factory`` (a PettingZoo
-    ``ParallelEnv``, :mod:`prcli.games.pettingzoo_env`); :mod:`prcli.games.refs` lists the spellings.
+    ``ParallelEnv``, :mod:`prcli.games.from_pettingzoo`); :mod:`prcli.games.refs` lists the spellings.
     """
     path = Path(game)
     if isinstance(game, str) and refs.is_factory_ref(game):
         if time_feature:
             raise PrcliError(f"time_feature: game {game!r} has no time-left observation feature (the kitchens do)")
-        from prcli.games.pettingzoo_env import load_parallel_env
+        from prcli.games.from_pettingzoo import load_parallel_env
 
         return load_parallel_env(game)
     if isinstance(game, str) and refs.is_overcooked_ref(game):

@@ -5,7 +5,7 @@
 | ``attack_defense`` | a game file in ``envs/`` by stem |
 | ``path/to/game.toml``, ``my_kitchen.layout`` | a game file by path |
 | ``overcooked:cramped_room`` | a layout the ``overcooked`` package ships (``overcooked/data/layouts/cramped_room.layout``) |
-| ``package.module:factory`` | a PettingZoo ``ParallelEnv`` built by calling ``factory()`` (:mod:`prcli.games.pettingzoo_env`) |
+| ``package.module:factory`` | a PettingZoo ``ParallelEnv`` built by calling ``factory()`` (:mod:`prcli.games.from_pettingzoo`) |
 | ``package.module:factory(N=2, max_cycles=10)`` | the same, with keyword arguments (Python literals only, never evaluated) |
 
 ``overcooked:`` is reserved for the package's layouts; every other ``prefix:name`` is a factory.

@@ -16,7 +16,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from prcli.games import load_game
-from prcli.games.parallel_env import GameParallelEnv
+from prcli.games.to_pettingzoo import GameParallelEnv
 
 
 def matrix_env(game: str = "attack_defense") -> GameParallelEnv:
@@ -125,7 +125,73 @@ def not_an_env() -> dict[str, int]:
     return {"agents": 2}
 
 
-def no_horizon_env() -> Corridor:
-    env = Corridor()
-    del env.horizon
-    return env
+class TwoStep(ParallelEnv[str, np.ndarray, int]):
+    """Two steps, no horizon attribute: the episode ends by ``terminations``, as the PettingZoo docs teach.
+
+    Actions 0 (withhold) and 1 (help). Step 1: ``a`` earns ``b``'s action, ``b`` earns ``a``'s, and ``b``
+    withholding ends the episode at once. Step 2: ``a`` earns twice ``b``'s action, ``b`` earns ``a``'s.
+    With both helping: task 3 for ``a`` and 2 for ``b``; ``b``'s power over ``a`` is 3 at step 1 (withholding
+    also ends the episode, 3 → 0) and 2 at step 2, 5 in all; ``a``'s power over ``b`` is 1 + 1 = 2.
+
+    ``staggered``: ``a`` leaves after step 1 (terminated) and ``b`` alone plays step 2, earning 1 whatever it
+    does: the episode ends only when both have left (task 1 for ``a`` and 2 for ``b``; power 1 and 1).
+    """
+
+    metadata = {"name": "two_step_v0"}
+
+    def __init__(self, staggered: bool = False) -> None:
+        self.possible_agents = ["a", "b"]
+        self.agents: list[str] = []
+        self.staggered = staggered
+        self.t = 0
+
+    def observation_space(self, agent: str) -> spaces.Space[Any]:
+        return spaces.Box(0, 2, shape=(1,), dtype=np.float32)
+
+    def action_space(self, agent: str) -> spaces.Space[Any]:
+        return spaces.Discrete(2)
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+        self.agents, self.t = list(self.possible_agents), 0
+        return {a: np.array([0.0], dtype=np.float32) for a in self.agents}, {a: {} for a in self.agents}
+
+    def step(self, actions: dict[str, int]) -> Any:
+        self.t += 1
+        if self.staggered and self.t == 2:
+            rewards = {"b": 1.0}
+            terms = {"b": True}
+        elif self.t == 1:
+            rewards = {"a": float(actions["b"]), "b": float(actions["a"])}
+            end = actions["b"] == 0
+            terms = {"a": end or self.staggered, "b": end}
+        else:
+            rewards = {"a": 2.0 * actions["b"], "b": float(actions["a"])}
+            terms = {a: True for a in self.agents}
+        obs = {a: np.array([float(self.t)], dtype=np.float32) for a in self.agents}
+        truncs = {a: False for a in self.agents}
+        infos: dict[str, dict[str, Any]] = {a: {} for a in self.agents}
+        self.agents = [a for a in self.agents if not terms[a]]
+        return obs, rewards, terms, truncs, infos
+
+
+def two_step(staggered: bool = False) -> TwoStep:
+    return TwoStep(staggered)
+
+
+class Endless(Corridor):
+    """Never terminates nor truncates, and has no horizon attribute: the episode cap stops it."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        del self.horizon
+
+    def step(self, actions: dict[str, int]) -> Any:
+        for k, a in enumerate(self.possible_agents):
+            self.pos[k] = min(4, max(0, self.pos[k] + int(actions[a])))
+        rewards = {"a": float(self.pos[1]), "b": float(4 - self.pos[0])}
+        no = {a: False for a in self.agents}
+        return self._obs(), rewards, no, dict(no), {a: {} for a in self.agents}
+
+
+def endless_env() -> Endless:
+    return Endless()

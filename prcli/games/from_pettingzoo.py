@@ -12,11 +12,16 @@ The contract, which :func:`load_parallel_env` checks before anything runs:
 | the env | a ``pettingzoo.ParallelEnv`` (an ``AECEnv`` is refused: prcli steps every agent at once) |
 | actions | ``Discrete`` for every agent (a ``Box`` is refused: power is a minimum over a co-player's actions) |
 | observations | ``Box`` (any shape, as float32) or ``Discrete`` (one-hot) |
-| agents | all of ``possible_agents`` after ``reset``; the episode ends for all when one terminates or truncates |
+| agents | all of ``possible_agents`` after ``reset``; one that terminates or truncates leaves (no actions, zero obs, 0 reward) |
+| episode end | when every agent has terminated or truncated (or left ``env.agents``), or at the horizon |
 | horizon | the env's ``horizon``, ``max_cycles``, ``max_steps`` or ``max_episode_steps`` (on it or ``env.unwrapped``) |
+| no horizon | none needed: episodes end where the env ends them, at most ``DEFAULT_EPISODE_CAP`` steps (``$PRCLI_EPISODE_CAP``) |
 | snapshot | by default a deep copy (:func:`state_copy`); each step works on a fresh copy of the snapshot |
 | own state methods | the env's ``snapshot() -> S`` and ``restore(S)`` instead: one live env, restored before each step |
 | restore check | the same random actions stepped twice from one snapshot; different observations or rewards refuse the env |
+
+Each state records whether its episode has ended, so a counterfactual branch ends where its own episode ends
+(a deviation that ends the episode early earns nothing after it), whatever the on-policy episode does.
 
 Because a snapshot carries the env's random generator, a step from a state has one outcome: counterfactual
 branches from one state share its random numbers (common random numbers), and the game declares
@@ -33,6 +38,7 @@ from __future__ import annotations
 
 import copy
 import importlib
+import os
 from collections.abc import Hashable, Sequence
 from typing import Any, Protocol
 
@@ -44,8 +50,33 @@ from prcli.games.base import Game, JointAction, Outcome
 from prcli.games.refs import parse_factory_ref
 
 HORIZON_ATTRS = ("horizon", "max_cycles", "max_steps", "max_episode_steps")
+#: the most steps an episode of an env without a horizon attribute may run (its ``horizon`` as prcli sees it)
+DEFAULT_EPISODE_CAP = 1_000
+#: the environment variable that sets the cap instead
+EPISODE_CAP_VAR = "PRCLI_EPISODE_CAP"
 #: optional extras that provide a module, for the install hint when it does not import
-EXTRAS = {"mpe2": "pip install 'prcli[mpe]' (or pip install mpe2)"}
+EXTRAS = {
+    "mpe2": "pip install --no-deps 'mpe2>=1.1.1' (prcli brings its other requirements; --no-deps keeps overcooked's "
+    "pygame rather than pygame-ce over it), then --env mpe2.simple_spread_v4:parallel_env (simple_spread_v3 on mpe2 1.1)"
+}
+
+
+def resolve_episode_cap(cap: int | None = None) -> int:
+    """The step cap for envs without a horizon attribute: ``cap``, else ``$PRCLI_EPISODE_CAP``, else the default."""
+    if cap is None:
+        raw = os.environ.get(EPISODE_CAP_VAR)
+        if raw is None or not raw.strip():
+            return DEFAULT_EPISODE_CAP
+        try:
+            cap = int(raw)
+        except ValueError:
+            raise PrcliError(f"{EPISODE_CAP_VAR}={raw!r}: expected an integer >= 1 (steps per episode at most)") from None
+        where = EPISODE_CAP_VAR
+    else:
+        where = "episode_cap"
+    if isinstance(cap, bool) or not isinstance(cap, int) or cap < 1:
+        raise PrcliError(f"{where} must be an integer >= 1 (steps per episode at most), got {cap!r}")
+    return cap
 
 
 class EnvState:
@@ -101,7 +132,9 @@ class PettingZooGame(Game):
     Args:
         env: the env; this game owns it from now on (it is reset and stepped here).
         name: what to call it (the ``--env`` spelling that built it).
-        horizon: joint steps per episode; None reads it from the env (``HORIZON_ATTRS``).
+        horizon: joint steps per episode at most; None reads it from the env (``HORIZON_ATTRS``), and an env
+            without one runs until it ends its episodes, at most ``episode_cap`` steps.
+        episode_cap: that cap (None: ``$PRCLI_EPISODE_CAP``, else ``DEFAULT_EPISODE_CAP``).
 
     Raises:
         PrcliError: one line naming what the adapter cannot serve (module docstring).
@@ -110,7 +143,7 @@ class PettingZooGame(Game):
     deterministic_transitions = True  # a snapshot carries the env's RNG: one outcome per step
     value_states = False
 
-    def __init__(self, env: Any, name: str, *, horizon: int | None = None) -> None:
+    def __init__(self, env: Any, name: str, *, horizon: int | None = None, episode_cap: int | None = None) -> None:
         self.name = name
         check_parallel(env, name)
         self.env = env
@@ -123,12 +156,9 @@ class PettingZooGame(Game):
             raise PrcliError(f"env {name!r}: " + "; ".join(problems))
         self._obs_shapes = [_obs_shape(s) for s in self._obs_spaces]
         found = horizon if horizon is not None else find_horizon(env)
-        if found is None:
-            raise PrcliError(
-                f"env {name!r}: no horizon: give the env one of the attributes {list(HORIZON_ATTRS)} (an int >= 1), "
-                "e.g. set env.horizon = N in your factory"
-            )
-        self.horizon = int(found)
+        #: where the horizon came from: the env's attribute, or the cap (episodes end where the env ends them)
+        self.capped = found is None
+        self.horizon = resolve_episode_cap(episode_cap) if found is None else int(found)
         own = callable(getattr(env, "snapshot", None)) and callable(getattr(env, "restore", None))
         self.snapshots: Snapshots = OwnSnapshots(env) if own else DeepCopySnapshots()
         self.snapshot_method = "the env's own snapshot()/restore()" if own else "a deep copy"
@@ -171,9 +201,17 @@ class PettingZooGame(Game):
     def describe(self) -> str:
         actions = " × ".join(str(self.num_actions(i)) for i in range(self.num_agents))
         return (
-            f"{self.name}: PettingZoo env, agents {', '.join(self.agents)} ({actions} actions), horizon {self.horizon}, "
+            f"{self.name}: PettingZoo env, agents {', '.join(self.agents)} ({actions} actions), {self._horizon_words()}, "
             f"counterfactual steps from {self.snapshot_method} of the env"
         )
+
+    def _horizon_words(self) -> str:
+        if self.capped:
+            return (
+                f"no horizon attribute: episodes end when every agent has terminated or truncated, at most "
+                f"{self.horizon:,} steps (${EPISODE_CAP_VAR})"
+            )
+        return f"horizon {self.horizon}"
 
     # ---- snapshots --------------------------------------------------------------------------
     def reset(self, seed: int) -> EnvState:
@@ -188,11 +226,15 @@ class PettingZooGame(Game):
     def step(self, state: EnvState, joint_action: JointAction) -> tuple[EnvState, tuple[float, ...]]:
         """One joint step from ``state`` (restored first; ``state`` itself is never changed)."""
         env = self.snapshots.stepper(state.snap)
-        actions = {a: self._action(i, int(b)) for i, (a, b) in enumerate(zip(self.agents, joint_action, strict=True))}
+        live = set(env.agents)  # an agent that has left gets no action (and earns 0 from now on)
+        actions = {
+            a: self._action(i, int(b)) for i, (a, b) in enumerate(zip(self.agents, joint_action, strict=True)) if a in live
+        }
         obs, rew, term, trunc, _ = env.step(actions)
         t = state.t + 1
-        done = t >= self.horizon or any(term.values()) or any(trunc.values()) or len(env.agents) < len(self.agents)
-        rewards = tuple(float(rew.get(a, 0.0)) for a in self.agents)
+        ended = not env.agents or all(bool(term.get(a)) or bool(trunc.get(a)) for a in live)
+        done = ended or t >= self.horizon
+        rewards = tuple(float(rew.get(a, 0.0)) if a in live else 0.0 for a in self.agents)
         return EnvState(self.snapshots.take(env), self._observe(obs), t, bool(done)), rewards
 
     def _action(self, agent: int, index: int) -> Any:
@@ -349,14 +391,39 @@ def check_restores(game: PettingZooGame, steps: int = 3, seed: int = 0) -> None:
         )
 
 
-def load_parallel_env(ref: str) -> PettingZooGame:
+def _import_hint(module: str) -> str:
+    """What to do about a module that does not import: a close name in its package, or what installs the package."""
+    import difflib
+    import pkgutil
+    from importlib.metadata import PackageNotFoundError, version
+
+    parent, _, leaf = module.rpartition(".")
+    root = module.split(".")[0]
+    if parent:
+        try:
+            package = importlib.import_module(parent)
+        except Exception:  # noqa: BLE001 - the parent does not import either: fall through to the install hint
+            package = None
+        if package is not None:
+            names = [m.name for m in pkgutil.iter_modules(getattr(package, "__path__", []))]
+            close = difflib.get_close_matches(leaf, names, n=3, cutoff=0.6)
+            try:
+                installed = f"{root} {version(root)} is installed"
+            except PackageNotFoundError:
+                installed = f"{parent} imports"
+            if close:
+                return f"; {installed}, which has {', '.join(f'{parent}.{c}' for c in close)}: did you mean one of those?"
+            return f"; {installed}, but has no module {leaf!r}"
+    return f"; {EXTRAS[root]}" if root in EXTRAS else ""
+
+
+def load_parallel_env(ref: str, *, episode_cap: int | None = None) -> PettingZooGame:
     """Build ``module:factory[(kwargs)]`` and wrap it (``PrcliError``, one line, for anything the adapter cannot serve)."""
     factory_ref = parse_factory_ref(ref)
     try:
         module = importlib.import_module(factory_ref.module)
     except ImportError as e:
-        root = factory_ref.module.split(".")[0]
-        hint = f"; {EXTRAS[root]}" if root in EXTRAS else ""
+        hint = _import_hint(factory_ref.module)
         raise PrcliError(f"env {ref!r}: module {factory_ref.module!r} does not import ({type(e).__name__}: {e}){hint}") from None
     factory = getattr(module, factory_ref.factory, None)
     if not callable(factory):
@@ -365,4 +432,4 @@ def load_parallel_env(ref: str) -> PettingZooGame:
         env = factory(**factory_ref.kwargs)
     except Exception as e:  # noqa: BLE001 - the user's factory: its failure is one line, not a traceback
         raise PrcliError(f"env {ref!r}: {factory_ref.factory}(...) raised {type(e).__name__}: {e}") from None
-    return PettingZooGame(env, ref)
+    return PettingZooGame(env, ref, episode_cap=episode_cap)
