@@ -281,11 +281,14 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
         given["--env"] = DEFAULT_ENV
     overrides = config_overrides(**{OPTION_KEYS[flag]: value for flag, value in given.items()})
     overrides = merge_mappings(kitchen or {}, overrides)  # the kitchen set-up under the options given
+    floor_lambda = PrcliError(
+        "--lambda with a task floor: the floor sets λ during training; drop --lambda (or the floor, for a fixed λ)"
+    )
+    if "--task-floor" in given and "--lambda" in given:
+        raise floor_lambda
     cfg = load_config(config, overrides, flags=flags)
-    if cfg.task_floor is not None and "--lambda" in given:
-        raise PrcliError(
-            "--lambda with a task floor: the floor sets λ during training; drop --lambda (or the floor, for a fixed λ)"
-        )
+    if cfg.task_floor is not None and "--lambda" in given:  # a floor from the config file
+        raise floor_lambda
     game = load_game(cfg.env)  # fail on an unknown game before creating anything
     if problems := cfg.problems_with(game):  # what the config asks of the game that it lacks
         raise PrcliError(f"{config or cfg.env}: " + "; ".join(problems))

@@ -289,8 +289,8 @@ class AlternatingTrainer:
             "iterations": self.cfg.iterations,
             "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
         }
-        if self.floor is not None:
-            state["task_floor"] = self.floor.state_dict()
+        if self.floor is not None:  # the multiplier, the reference and the measure's draws continue on resume
+            state["task_floor"] = {**self.floor.state_dict(), "rng": self.floor_rng.bit_generator.state}
         for i, net in self.task_values.items():
             torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
         for i in self.learners:
@@ -332,6 +332,8 @@ class AlternatingTrainer:
             self.iteration = int(state["iteration"])
             if self.floor is not None:
                 self.floor.load_state_dict(state["task_floor"])
+                if "rng" in state["task_floor"]:  # (checkpoints of the first floor runs have none)
+                    self.floor_rng.bit_generator.state = state["task_floor"]["rng"]
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
             for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
                 restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
