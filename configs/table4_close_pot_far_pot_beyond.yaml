@@ -162,3 +162,14 @@ rows:
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     task_floor: 0.9
+  # The same floor against the task-only baseline's task (the mean determinised task of the 1.2M baseline row's 5
+  # seeds, 124) instead of the team's own before the penalty (128-131 on the pilot seeds): 0.9 of what the task-only
+  # team achieves, the question a user asks. A user's recipe: train the baseline, then the floor against it.
+  prim_exact_floor0.9_vs_baseline:
+    display: PRIM, exact power, task floor 0.9 of the baseline's task
+    method: prim
+    power_estimator: exact
+    exact_power_fraction: 0.25
+    lambda_ramp_start: 604_800
+    task_floor: 0.9
+    task_reference: results/sweeps/table4_close_pot_far_pot_1200k/baseline__lam0.25__seed*

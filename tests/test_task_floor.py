@@ -50,6 +50,8 @@ def test_lambda_rises_above_the_floor_falls_below_and_stays_in_bounds() -> None:
     assert up[-1] == pytest.approx(1.0)  # the upper bound is reached and held
     assert all(b <= a for a, b in zip(down, down[1:], strict=False)) and down[-1] == pytest.approx(1e-4)
     assert all(1e-4 - 1e-12 <= x <= 1.0 + 1e-12 for x in lams)
+    steps = np.diff(np.log(lams))
+    assert np.all(np.abs(steps) <= (2.0 + 1.0) * 0.25 + 1e-9)  # one measure moves λ by at most e^((Kp+Ki)·0.25)
     # anti-windup: after the long stretch at the lower bound, a return above the floor raises λ at once
     floor.update(10.0, 71)
     assert floor.value > 1e-4
@@ -74,11 +76,16 @@ def test_a_resumed_floor_continues_exactly(tasks: list[float], cut: int) -> None
     assert math.isclose(second.value, whole.value)
 
 
-def test_reference_from_a_run_directory(tmp_path: Path) -> None:
+def test_reference_from_run_directories(tmp_path: Path) -> None:
     (tmp_path / "eval.json").write_text(json.dumps({"task_reward": 124.0}))
     assert reference_from(str(tmp_path)) == 124.0
+    for seed, task in [(0, 100.0), (1, 140.0)]:
+        (tmp_path / f"baseline__seed{seed}").mkdir()
+        (tmp_path / f"baseline__seed{seed}" / "eval.json").write_text(json.dumps({"task_reward": task}))
+    assert reference_from(str(tmp_path / "baseline__seed*")) == 120.0  # a row's mean over its seeds
+    assert reference_from(str(tmp_path / "baseline__seed{seed}"), seed=1) == 140.0
     assert reference_from("3.5") == 3.5 and reference_from(2) == 2.0 and reference_from(None) is None
-    with pytest.raises(Exception, match="neither a number nor a run directory"):
+    with pytest.raises(Exception, match="neither a number nor run directories with eval.json"):
         reference_from(str(tmp_path / "missing"))
 
 
@@ -146,6 +153,7 @@ def test_the_floor_survives_an_interruption_exactly(tmp_path: Path) -> None:
         (["--task-floor", "0.9", "--method", "baseline"], "applies to PRIM and SBPR only"),
         (["--task-floor", "0.9"], "needs lambda_ramp_start"),
         (["--task-reference", "3"], "applies with task_floor only"),
+        (["--task-floor", "0.9", "--task-reference", "no/such/run"], "neither a number nor run directories"),
     ],
 )
 def test_a_bad_floor_is_one_line_exit_2_and_nothing_written(tmp_path: Path, args: list[str], words: str) -> None:

@@ -201,6 +201,13 @@ class TrainConfig(Strict):
         ab = self.ablation
         if self.task_reference is not None and self.task_floor is None:
             problems.append("task_reference: applies with task_floor only")
+        elif self.task_reference is not None:
+            from prcli.train.task_floor import reference_from
+
+            try:
+                reference_from(self.task_reference, self.seed)  # found and readable before anything is written
+            except PrcliError as e:
+                problems.append(str(e))
         if self.task_floor is not None and self.task_reference is None and self.lambda_ramp_start <= 0:
             problems.append(
                 "task_floor: needs lambda_ramp_start > 0 (the phase whose task is the reference) or a task_reference"

@@ -10,13 +10,15 @@ the constraint's slack, as PPO-Lagrangian and the PID Lagrangian of Stooke, Achi
 their multipliers (here the multiplier rises while the constraint holds, since it weights the objective,
 not the constraint):
 
-    gap_k   = (task_k − floor · reference) / reference          (relative slack; > 0: room to lower power)
+    gap_k   = clip((task_k − floor · reference) / reference, ±0.25)   (relative slack; > 0: room to lower power)
     I_k     = clip(I_{k−1} + gap_k, I_min, I_max)                (anti-windup: λ's bounds bound I)
     log λ_k = clip(log λ_0 + K_p · gap_k + K_i · I_k, log λ_min, log λ_max)
 
 * **log space**: λ's useful values span two decades (0.0025–0.25 in the kitchens); a multiplicative step
   moves it by the same factor wherever it is, so one pair of gains fits every game.
 * **relative slack**: the gap is a share of the reference, so the gains do not depend on the reward's scale.
+* **one measure, one bounded step**: the gap is clipped to ±``max_gap`` (0.25), so one noisy measure (a
+  determinised team that misses a soup once) moves λ by at most a factor ``exp((K_p + K_i)·0.25) ≈ 2``.
 * **bounded**: ``λ ∈ [λ_min, λ_max]`` (1e-4 and 1 by default; SBPR's λ is a probability) and the integral is
   clipped to what those bounds can use, so a long stretch at a bound does not wind it up.
 * **the measure**: the team's task return under its current policies, ``min(determinised, sampled)``: a
@@ -30,6 +32,7 @@ not the constraint):
 
 from __future__ import annotations
 
+import glob
 import json
 import math
 from collections.abc import Mapping
@@ -43,24 +46,33 @@ from prcli.games.actors import Actor
 from prcli.games.base import Game
 
 
-def reference_from(value: float | str | None) -> float | None:
-    """A given task reference: a number, a number as text, or a run directory whose ``eval.json`` task is used."""
+def reference_from(value: float | str | None, seed: int | None = None) -> float | None:
+    """A given task reference: a number, or run directories whose ``eval.json`` task rewards are averaged.
+
+    A directory may hold ``{seed}`` (this run's seed) or a glob pattern (``.../baseline__lam0.25__seed*``: the
+    mean over every matching run, e.g. a baseline row's seeds, as the tables' means are).
+    """
     if value is None or isinstance(value, (int, float)):
         return None if value is None else float(value)
     try:
         return float(value)
     except ValueError:
         pass
-    path = Path(value) / "eval.json"
-    if not path.is_file():
-        raise PrcliError(f"task_reference: {value!r} is neither a number nor a run directory with eval.json")
-    try:
-        task = json.loads(path.read_text())["task_reward"]
-    except (ValueError, KeyError, TypeError) as e:
-        raise PrcliError(f"task_reference: {path} has no task_reward ({type(e).__name__})") from None
-    if not isinstance(task, (int, float)) or not math.isfinite(task):
-        raise PrcliError(f"task_reference: {path}'s task_reward is {task!r}, not a finite number")
-    return float(task)
+    pattern = value.replace("{seed}", str(seed)) if seed is not None else value
+    runs = sorted(Path(p) for p in glob.glob(pattern)) if glob.has_magic(pattern) else [Path(pattern)]
+    if not runs or not all((run / "eval.json").is_file() for run in runs):
+        raise PrcliError(f"task_reference: {value!r} is neither a number nor run directories with eval.json")
+    tasks = []
+    for run in runs:
+        path = run / "eval.json"
+        try:
+            task = json.loads(path.read_text())["task_reward"]
+        except (ValueError, KeyError, TypeError) as e:
+            raise PrcliError(f"task_reference: {path} has no task_reward ({type(e).__name__})") from None
+        if not isinstance(task, (int, float)) or not math.isfinite(task):
+            raise PrcliError(f"task_reference: {path}'s task_reward is {task!r}, not a finite number")
+        tasks.append(float(task))
+    return float(np.mean(tasks))
 
 
 class TaskFloor:
@@ -86,6 +98,7 @@ class TaskFloor:
         kp: float = 2.0,
         ki: float = 1.0,
         window: int = 5,
+        max_gap: float = 0.25,
     ) -> None:
         if not 0 < floor <= 1:
             raise ValueError(f"floor must be in (0, 1], got {floor}")
@@ -93,6 +106,7 @@ class TaskFloor:
             raise ValueError(f"need 0 < lam_min <= lam0 <= lam_max, got {lam_min}, {lam0}, {lam_max}")
         self.floor, self.start_steps, self.phase_steps = floor, start_steps, phase_steps
         self.lam0, self.lam_min, self.lam_max, self.kp, self.ki, self.window = lam0, lam_min, lam_max, kp, ki, window
+        self.max_gap = max_gap
         self.given_reference = reference
         self.reference: float | None = reference
         self.history: list[float] = []  # the measure in the last `window` pre-start iterations
@@ -129,6 +143,7 @@ class TaskFloor:
             return self._metrics(lam_used, task)
         assert self.reference is not None and task is not None
         gap = (task - self.floor * self.reference) / max(abs(self.reference), 1e-8)
+        gap = min(max(gap, -self.max_gap), self.max_gap)  # one noisy measure moves log λ by at most (K_p + K_i)·max_gap
         log0, lo, hi = math.log(self.lam0), math.log(self.lam_min), math.log(self.lam_max)
         # anti-windup: the integral can only go as far as λ's bounds make useful
         self.integral = min(max(self.integral + gap, (lo - log0) / self.ki - 1.0), (hi - log0) / self.ki + 1.0)

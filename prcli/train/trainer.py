@@ -107,9 +107,8 @@ class AlternatingTrainer:
         }
         self.floor: TaskFloor | None = None
         if config.task_floor is not None:  # λ set every iteration by the floor's multiplier
-            self.floor = TaskFloor(
-                config.task_floor, config.lambda_ramp_start, config.phase_steps, reference_from(config.task_reference)
-            )
+            reference = reference_from(config.task_reference, config.seed)
+            self.floor = TaskFloor(config.task_floor, config.lambda_ramp_start, config.phase_steps, reference)
             self.floor_rng = np.random.default_rng([config.seed, 7919])  # its own: fixed-λ runs draw nothing more
         self._build()
         if config.init_policies is not None:
