@@ -37,9 +37,29 @@ from prcli.train.config import TrainConfig
 __all__ = ["EvalResult", "Run", "check", "evaluate", "load", "load_run", "policy", "train"]
 
 
+def _typed(value: Any, name: str, kinds: type | tuple[type, ...], what: str) -> Any:
+    """``value`` if it is one of ``kinds`` (never a bool for a number), else ``PrcliError`` naming the argument."""
+    allowed = kinds if isinstance(kinds, tuple) else (kinds,)
+    if isinstance(value, allowed) and not (isinstance(value, bool) and bool not in allowed):
+        return value
+    raise PrcliError(f"{name} must be {what}, got {type(value).__name__} {value!r}")
+
+
+def _number(value: Any, name: str) -> float:
+    """A real number (int or float, not a string or bool), for λ and the like."""
+    return float(_typed(value, name, (int, float, np.integer, np.floating), "a number"))
+
+
+def _count(value: Any, name: str) -> int:
+    """An int (not a string, float or bool), for steps, seeds and episodes."""
+    return int(_typed(value, name, (int, np.integer), "an int"))
+
+
 def load(env: str | Path | Game) -> Game:
     """A game by any ``--env`` spelling (:mod:`prcli.games.refs`); a :class:`Game` passes through."""
-    return env if isinstance(env, Game) else load_game(env)
+    if isinstance(env, Game):
+        return env
+    return load_game(_typed(env, "env", (str, Path), "a game name, a game file's path, overcooked:LAYOUT or module:factory"))
 
 
 def check(env: str | Path | Game) -> Game:
@@ -100,6 +120,13 @@ def evaluate(
     policies play as they are. Exact on the small games, the paper's branch-and-roll-out walk elsewhere.
     """
     game = load(env)
+    lam = _number(lam, "lam")
+    episodes, seed = _count(episodes, "episodes"), _count(seed, "seed")
+    if policies is not None and not isinstance(policies, Mapping):
+        raise PrcliError(
+            f"policies must be a mapping from agent (name or index) to policy, e.g. {{{game.agents[0]!r}: 'random'}}; "
+            f"got {type(policies).__name__} {policies!r}"
+        )
     actors: dict[int, Actor] = {i: GameDefaultActor(game, i) for i in range(game.num_agents)}
     for agent, spec in (policies or {}).items():
         actors[game.agent_index(agent)] = policy(game, agent, spec)
@@ -125,7 +152,7 @@ def load_run(run_dir: str | Path) -> Run:
 
     from prcli.train.rundir import RunDir, load_run_actors
 
-    path = Path(run_dir)
+    path = Path(_typed(run_dir, "run_dir", (str, Path), "a run directory's path"))
     cfg, game, actors = load_run_actors(path)
     eval_file = RunDir(path).eval
     result = json.loads(eval_file.read_text()) if eval_file.is_file() else {}
@@ -166,7 +193,10 @@ def train(
 
     if isinstance(env, Game):
         raise PrcliError("train needs the game's name, file or module:factory (it is written into the run's config)")
-    env = str(env)
+    env = str(_typed(env, "env", (str, Path), "a game name, a game file's path, overcooked:LAYOUT or module:factory"))
+    lam, seed = _number(lam, "lam"), _count(seed, "seed")
+    steps = None if steps is None else _count(steps, "steps")
+    _typed(method, "method", str, "a method name (baseline, sbpr or prim)")
     path = Path(config) if config is not None else default_config_for(env)
     base = kitchen_defaults(env) if path is None else None
     given: dict[str, Any] = {"env": env, "method": method, "lambda": lam, "seed": seed, **options}

@@ -176,5 +176,13 @@ def test_a_layout_key_prcli_cannot_honour_is_one_clear_line_exit_2(tmp_path: Pat
 
 
 def test_an_unknown_shipped_name_lists_the_shipped_ones() -> None:
-    with pytest.raises(PrcliError, match=r"unknown overcooked layout 'cramped'; the overcooked package ships: .*cramped_room"):
-        load_game("overcooked:cramped")
+    with pytest.raises(PrcliError, match=r"unknown overcooked layout 'cramped_rom'; did you mean 'overcooked:cramped_room'") as e:
+        load_game("overcooked:cramped_rom")
+    # only the 44 layouts that load are offered (issue 37): none of the 5 refused ones
+    from prcli.games.refs import overcooked_layouts
+
+    listed = str(e.value).split("literals only): ")[1].split(", ")
+    assert "44 of the package's 49 layouts" in str(e.value) and len(listed) == 44
+    for name in set(overcooked_layouts()) - set(listed):
+        with pytest.raises(PrcliError):
+            load_game(f"overcooked:{name}")

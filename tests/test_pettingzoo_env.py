@@ -87,7 +87,7 @@ def test_power_on_a_wrapped_matrix_game_equals_the_exact_solvers(name: str) -> N
     [
         ("byo_envs:global_rng_env", r"its snapshot does not restore: the same actions from one snapshot gave different"),
         ("byo_envs:uncopyable_env", r"cannot be snapshotted with a deep copy \(TypeError: cannot pickle '_thread.lock'"),
-        ("byo_envs:continuous_env", r"a has continuous actions \(Box"),
+        ("byo_envs:continuous_env", r"^env 'byo_envs:continuous_env': a, b have continuous actions \(Box[^;]*; power [^;]*$"),
         ("byo_envs:aec_env", r"the factory returns an AEC env"),
         ("byo_envs:not_an_env", r"the factory returns a dict, not a pettingzoo.ParallelEnv"),
         ("no_such_module_xyz:env", r"module 'no_such_module_xyz' does not import"),

@@ -18,7 +18,12 @@ console = Console(soft_wrap=True)
 err_console = Console(stderr=True, soft_wrap=True)
 F = TypeVar("F", bound=Callable[..., Any])
 
-GameArg = Annotated[str, typer.Argument(help="A game name in envs/ (see `prcli games`) or a path to a game file.")]
+#: every spelling of a game (prcli.games.refs), said wherever a game is asked for
+GAME_SPELLINGS = (
+    "a game in envs/ by name (`prcli games`), a game file's path (.toml, .layout), overcooked:LAYOUT (a layout "
+    "the overcooked package ships) or module:factory[(key=value, ...)] (a PettingZoo ParallelEnv)"
+)
+GameArg = Annotated[str, typer.Argument(help=f"The game: {GAME_SPELLINGS}.")]
 EgoOpt = Annotated[str, typer.Option("--ego", help="Ego agent, by name or index.")]
 AggOpt = Annotated[str, typer.Option("--aggregate", help="Combine power over co-players: mean | max | sum.")]
 GammaOpt = Annotated[float, typer.Option("--gamma", help="Discount on task reward and power, in (0, 1].")]
@@ -68,6 +73,50 @@ def print_table(table: Table) -> None:
         console.print(table)
     finally:
         console._width = saved  # noqa: SLF001
+
+
+def dumps_json(obj: Any) -> str:
+    """Standard JSON (RFC 8259) of ``obj``: NaN and ±inf, which ``json.dumps`` would write bare, become ``null``."""
+    import json
+    import math
+
+    def clean(x: Any) -> Any:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, list | tuple):
+            return [clean(v) for v in x]
+        return x
+
+    return json.dumps(clean(obj), allow_nan=False)
+
+
+def policy_overrides(game: Any, specs: list[str] | None) -> dict[int, Any]:
+    """``--policy AGENT=SPEC`` as actors, with the Python API's forms (an action name or index, ``random``, ``default``).
+
+    Raises:
+        PrcliError: for a malformed spec, an unknown agent or action, or an agent given twice.
+    """
+    from prcli.api import policy
+
+    out: dict[int, Any] = {}
+    given: dict[int, str] = {}
+    for spec in specs or []:
+        if "=" not in spec:
+            raise PrcliError(f"--policy expects AGENT=ACTION, got {spec!r}")
+        agent, action = spec.split("=", 1)
+        i = game.agent_index(agent)
+        if i in given:
+            raise PrcliError(f"--policy gives {game.agents[i]} twice ({given[i]!r} and {spec!r}); give each agent one --policy")
+        given[i] = spec
+        try:
+            out[i] = policy(game, i, action)
+        except PrcliError as e:
+            if not str(e).startswith("unknown action"):
+                raise
+            raise PrcliError(f"{e}, or 'random' (uniform) or 'default' (the game's own policy)") from None
+    return out
 
 
 def check_gamma(gamma: float) -> float:

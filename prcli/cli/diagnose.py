@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
-from prcli.cli.common import boundary, console
+from prcli.cli.common import boundary, console, dumps_json
 from prcli.errors import PrcliError
 
 
@@ -50,7 +49,7 @@ def diagnose_cmd(
 
         wrote = _write_figure(out, diagnosis_png(diag), force=force)
     if as_json:
-        sys.stdout.write(json.dumps(res) + "\n")
+        sys.stdout.write(dumps_json(res) + "\n")
         return
     _print_tables(res)
     if wrote is not None:
@@ -75,6 +74,7 @@ def _fmt(x: Any) -> str:
 
 def _print_tables(res: dict[str, Any]) -> None:
     from rich.table import Table
+
     s = res["samples"]
     setup = s["setup"]
     table = Table(

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import json
 import shlex
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
 
-from prcli.cli.common import ForceOpt, boundary, console, print_table
+from prcli.cli.common import ForceOpt, boundary, console, dumps_json, policy_overrides, print_table
 from prcli.errors import PrcliError
 from prcli.train.rundir import RunDir
 
@@ -27,7 +26,14 @@ def eval_cmd(
         str | None,
         typer.Option("--env", help="Fixed policies on this game; with a run: its policies in this game."),
     ] = None,
-    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    policy: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--policy",
+            help="AGENT=ACTION: that agent always plays ACTION (a name or index); AGENT=random: uniform; "
+            "AGENT=default: the game's own policy. Once per agent.",
+        ),
+    ] = None,
     scripted: Annotated[str | None, typer.Option(help="Kitchens: both chefs play a scripted strategy.")] = None,
     lam: Annotated[float | None, typer.Option("--lambda", help="λ for the PR objective (default: the run's).")] = None,
     episodes: Annotated[int, typer.Option(help="Episodes (the exact evaluator needs one).")] = 1,
@@ -59,7 +65,8 @@ def eval_cmd(
 
     if episodes < 1:
         raise PrcliError(f"--episodes must be >= 1, got {episodes}")
-    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted, kitchen_engine)
+    cfg, game, actors = resolve_actors(run_dir, env, None, scripted, kitchen_engine)
+    actors.update(policy_overrides(game, policy))
     if run_dir is None:
         _say_default_policies(game, actors)
     elif not RunDir(run_dir).is_finished:
@@ -73,25 +80,9 @@ def eval_cmd(
         other_game = None if cfg is None or game.name == cfg.env else game.name
         atomic_write_json(RunDir(run_dir).eval_variant(other_game, stochastic), res)
     if as_json:
-        sys.stdout.write(json.dumps(res) + "\n")
+        sys.stdout.write(dumps_json(res) + "\n")
         return
-    table = Table(
-        "agent",
-        "task reward",
-        "power on agent",
-        "PR objective",
-        "greedy first action",
-        title=f"{game.name}: ground truth ({res['evaluator']}), λ = {res['lambda']:g}",
-    )
-    for a in game.agents:
-        table.add_row(
-            a,
-            f"{res['task_reward_per_agent'][a]:.4g}",
-            f"{res['power'][a]:.4g}",
-            f"{res['pr_objective'][a]:.4g}",
-            res["greedy_actions"][a],
-        )
-    print_table(table)
+    _print_eval_table(game, res, stochastic)
     if "stochastic" in res:
         est = res["stochastic"]
         extra = Table(
@@ -105,6 +96,17 @@ def eval_cmd(
             cells = [est[k][a] for k in ("task_reward", "power_plugin", "power_crossfit")]
             extra.add_row(a, *(f"{c['mean']:.4g} ± {c['ci95']:.2g}" for c in cells))
         print_table(extra)
+
+
+def _print_eval_table(game: Game, res: dict[str, Any], stochastic: bool) -> None:
+    """The ground-truth table: the determinised policies' (with each one's greedy first action), or the sampled ones'."""
+    which = "stochastic (sampled) policies" if stochastic else "determinised policies"
+    columns = ["agent", "task reward", "power on agent", "PR objective"] + ([] if stochastic else ["greedy first action"])
+    table = Table(*columns, title=f"{game.name}: ground truth of the {which} ({res['evaluator']}), λ = {res['lambda']:g}")
+    for a in game.agents:
+        cells = [f"{res[k][a]:.4g}" for k in ("task_reward_per_agent", "power", "pr_objective")]
+        table.add_row(a, *cells, *([] if stochastic else [res["greedy_actions"][a]]))
+    print_table(table)
 
 
 def _warn_unfinished(run_dir: Path) -> None:
@@ -127,13 +129,18 @@ def _say_default_policies(game: Game, actors: dict[int, Actor]) -> None:
     """Name the agents that no --policy/--scripted fixed: they play the game file's own policy (on stderr)."""
     from prcli.cli.common import err_console
     from prcli.games.actors import GameDefaultActor
+    from prcli.games.coins import CoinDivisionGame
+    from prcli.games.markov import MarkovGame
+    from prcli.games.matrix import MatrixGame
 
     left = [game.agents[i] for i, a in sorted(actors.items()) if isinstance(a, GameDefaultActor)]
     if left:
         who = ", ".join(left)
+        from_file = isinstance(game, MatrixGame | CoinDivisionGame | MarkovGame)  # the games whose file can name one
+        what = "its on_policy in the game file; uniform where it names none" if from_file else "uniform random"
         err_console.print(
-            f"note: {who} {'plays' if len(left) == 1 else 'play'} the game's default policy (its on_policy in the game "
-            f"file; uniform where it names none); fix {'it' if len(left) == 1 else 'them'} with --policy AGENT=ACTION",
+            f"note: {who} {'plays' if len(left) == 1 else 'play'} the game's default policy ({what}); fix "
+            f"{'it' if len(left) == 1 else 'them'} with --policy AGENT=ACTION",
             highlight=False,
             soft_wrap=True,
         )
@@ -146,7 +153,9 @@ def render_cmd(
     scripted: Annotated[
         str | None, typer.Option(help="Both chefs play a scripted strategy (assembly_line, one_shared, both_private).")
     ] = None,
-    policy: Annotated[list[str] | None, typer.Option("--policy", help="AGENT=ACTION: that agent always plays ACTION.")] = None,
+    policy: Annotated[
+        list[str] | None, typer.Option("--policy", help="AGENT=ACTION (or random, default): that agent's policy.")
+    ] = None,
     out: Annotated[
         Path | None, typer.Option(help="Output directory (default RUN_DIR/render or results/renders/<game>_<strategy>).")
     ] = None,
@@ -158,7 +167,8 @@ def render_cmd(
     from prcli.report.render import render_episode
     from prcli.train.rundir import resolve_actors
 
-    cfg, game, actors = resolve_actors(run_dir, env, policy, scripted)
+    cfg, game, actors = resolve_actors(run_dir, env, None, scripted)
+    actors.update(policy_overrides(game, policy))
     if not game.is_kitchen:
         raise PrcliError(
             f"{game.name!r} is not an Overcooked kitchen: `prcli render` draws kitchens only; `prcli eval` gives this "
@@ -212,7 +222,7 @@ def strategy_cmd(
             reading = read_strategy(game, actors)
             atomic_write_json(RunDir(rec.run_dir).strategy, reading.to_json())
             readings.append((rec.run_dir.name, rec.display, rec.seed, reading))
-            lines.append(json.dumps({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
+            lines.append(dumps_json({"run": str(rec.run_dir), **reading.to_json()}) + "\n")
         text = strategy_table(readings)
         if out is not None:
             command = shlex.join(["prcli", "strategy", str(path), "--out", str(out)])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -10,7 +9,18 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from prcli.cli.common import AggOpt, EgoOpt, ForceOpt, GameArg, GammaOpt, boundary, check_gamma, console, print_table
+from prcli.cli.common import (
+    AggOpt,
+    EgoOpt,
+    ForceOpt,
+    GameArg,
+    GammaOpt,
+    boundary,
+    check_gamma,
+    console,
+    dumps_json,
+    print_table,
+)
 from prcli.errors import PrcliError
 from prcli.exact.state_space import DEFAULT_MAX_PAIRS, DEFAULT_MAX_STATES
 
@@ -88,7 +98,7 @@ def solve_cmd(
     )
     out = sol.to_json()
     if as_json:
-        sys.stdout.write(json.dumps(out) + "\n")
+        sys.stdout.write(dumps_json(out) + "\n")
         return
     for res in out["results"]:
         table = Table("action", "task", "power", "objective", title=f"{out['game']} — ego {out['ego']}, λ = {res['lambda']:g}")
@@ -148,7 +158,7 @@ def equilibrium_cmd(
         "policy": describe_policy(g, res) if res.found else None,
     }
     if as_json:
-        sys.stdout.write(json.dumps(out) + "\n")
+        sys.stdout.write(dumps_json(out) + "\n")
         return
     console.print(res.message)
     if res.found:

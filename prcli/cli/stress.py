@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
-from prcli.cli.common import ForceOpt, boundary, console, print_table
+from prcli.cli.common import ForceOpt, boundary, console, dumps_json, policy_overrides, print_table
 from prcli.errors import PrcliError
 from prcli.evaluate.stress import RunPolicies
 from prcli.games.base import Game
@@ -93,7 +92,7 @@ def _stress(
         with no_clobber(force, hint="write elsewhere with --out"):  # a rerun with the same result leaves it unchanged
             atomic_write_json(out, res)
     if as_json:
-        sys.stdout.write(json.dumps(res) + "\n")
+        sys.stdout.write(dumps_json(res) + "\n")
         return
     _print_table(res)
     if out is not None:
@@ -111,7 +110,6 @@ def _load_runs(
         load_adversaries,
         load_run_actors,
         load_run_config,
-        parse_policy_overrides,
         resolve_actors,
         transfer_actors,
     )
@@ -121,7 +119,8 @@ def _load_runs(
     if not run_dirs:
         if env is None:
             raise PrcliError("give run directories, or --env GAME with --policy AGENT=ACTION for fixed policies")
-        _, game, actors = resolve_actors(None, env, policy, scripted)
+        _, game, actors = resolve_actors(None, env, None, scripted)
+        actors.update(policy_overrides(game, policy))
         label = " ".join([f"--env {env}", *([f"--scripted {scripted}"] if scripted else []), *(f"--policy {p}" for p in policy)])
         return game, [RunPolicies(label, actors)]
     names = {d: load_game(load_run_config(d).env).name for d in run_dirs}  # before loading any model
@@ -133,7 +132,7 @@ def _load_runs(
         cfg, game, run_actors = load_run_actors(d)
         if target is not None and target.name != game.name:
             game, run_actors = target, transfer_actors(cfg, game, run_actors, target)
-        run_actors.update(parse_policy_overrides(game, policy))
+        run_actors.update(policy_overrides(game, policy))
         runs.append(RunPolicies(str(d), run_actors, load_adversaries(d, game) if adversaries else {}))
     return game, runs
 

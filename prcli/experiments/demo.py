@@ -125,5 +125,7 @@ def run_demo(out: Path, log: Log, write: Callable[[str], object]) -> None:
     write(kitchen["table"])
     log(
         f"{wrote(out / (KITCHEN + '_strategies.md'))}: sharing a pot gives a chef power over the other "
-        "(one_shared, assembly_line); both_private has none — PRIM and SBPR trade task reward for less of it"
+        "(one_shared, assembly_line); both_private has none. In the trained kitchens (results/REPORT.md) SBPR "
+        "gained task reward, the paper's PRIM did not lower power, and PRIM on exact power lowered it only in a "
+        "narrow, hand-tuned λ window"
     )

@@ -150,7 +150,7 @@ class PettingZooGame(Game):
         self.agents = tuple(env.possible_agents)
         self._act = [env.action_space(a) for a in self.agents]
         self._obs_spaces = [env.observation_space(a) for a in self.agents]
-        problems = [p for a, s in zip(self.agents, self._act, strict=True) if (p := _action_problem(a, s))]
+        problems = _action_problems(dict(zip(self.agents, self._act, strict=True)))
         problems += [p for a, s in zip(self.agents, self._obs_spaces, strict=True) if (p := _obs_problem(a, s))]
         if problems:
             raise PrcliError(f"env {name!r}: " + "; ".join(problems))
@@ -321,14 +321,18 @@ def check_parallel(env: object, name: str) -> None:
     raise PrcliError(f"env {name!r}: the factory returns a {type(env).__name__}, not a pettingzoo.ParallelEnv")
 
 
-def _action_problem(agent: str, space: Any) -> str | None:
-    if isinstance(space, spaces.Discrete):
-        return None
-    kind = "continuous" if isinstance(space, spaces.Box) else "non-discrete"
-    return (
-        f"{agent} has {kind} actions ({space}); power is a minimum over a co-player's actions, so prcli needs "
-        "Discrete action spaces (e.g. continuous_actions=False)"
-    )
+def _action_problems(act: dict[str, Any]) -> list[str]:
+    """One clause for every agent without ``Discrete`` actions together, the explanation said once."""
+    bad = {a: s for a, s in act.items() if not isinstance(s, spaces.Discrete)}
+    if not bad:
+        return []
+    kinds = {"continuous" if isinstance(s, spaces.Box) else "non-discrete" for s in bad.values()}
+    spaces_seen = sorted({str(s) for s in bad.values()})
+    who = f"{next(iter(bad))} has" if len(bad) == 1 else f"{', '.join(bad)} have"
+    return [
+        f"{who} {' and '.join(sorted(kinds))} actions ({', '.join(spaces_seen)}); power is a minimum over a co-player's "
+        "actions, so prcli needs Discrete action spaces (e.g. continuous_actions=False)"
+    ]
 
 
 def _obs_problem(agent: str, space: Any) -> str | None:

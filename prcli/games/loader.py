@@ -14,7 +14,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, cast
 
-from prcli.errors import GameFileError, PrcliError, unknown_choice
+from prcli.errors import GameFileError, PrcliError
 from prcli.games import refs
 from prcli.games.base import Game, check_kitchen_engine
 from prcli.games.coins import CoinDivisionGame
@@ -80,6 +80,22 @@ def list_games() -> dict[str, Path]:
     return {p.stem: p for p in sorted(root.iterdir()) if p.suffix in GAME_SUFFIXES} if root.is_dir() else {}
 
 
+def _unknown_game(game: str, known: Mapping[str, Path]) -> PrcliError:
+    """The unknown-game error: the close names in envs/, and every other spelling (a dotted name: module:factory)."""
+    import difflib
+
+    close = difflib.get_close_matches(game, list(known), n=3, cutoff=0.6)
+    mean = f"did you mean {' or '.join(map(repr, close))}? " if close else ""
+    dotted = "." in game and Path(game).suffix not in GAME_SUFFIXES and " " not in game
+    factory = (
+        f"for a PettingZoo env name its factory after a colon, module:factory (e.g. {game}:parallel_env); " if dotted else ""
+    )
+    return PrcliError(
+        f"unknown game {game!r}; {mean}{factory}expected one of {sorted(known)} (envs/), a game file's path, "
+        "overcooked:LAYOUT or module:factory"
+    )
+
+
 def use_kitchen_engine(game: Game, engine: str) -> Game:
     """Make a kitchen step with ``engine`` (``fast`` or ``simulator``); other games have one way to step.
 
@@ -116,7 +132,7 @@ def load_game(game: str | Path, *, kitchen_engine: str | None = None, time_featu
         if str(game) not in known:
             if path.suffix in GAME_SUFFIXES:
                 raise PrcliError(f"game file {str(game)!r} does not exist")
-            raise unknown_choice("game", str(game), known)
+            raise _unknown_game(str(game), known)
         path = known[str(game)]
     spec = READERS[path.suffix](path)
     kind = spec.get("type")

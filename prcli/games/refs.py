@@ -61,9 +61,26 @@ def overcooked_layout_path(env: str) -> Path:
     name = env.removeprefix(OVERCOOKED_PREFIX)
     known = overcooked_layouts()
     if name not in known:
-        shown = ", ".join(sorted(known))
-        raise PrcliError(f"unknown overcooked layout {name!r}; the overcooked package ships: {shown}")
+        import difflib
+
+        usable = sorted(n for n, p in known.items() if _two_chef_literal(p))
+        close = difflib.get_close_matches(name, usable, n=3, cutoff=0.6)
+        mean = f"did you mean {' or '.join(repr(OVERCOOKED_PREFIX + c) for c in close)}? " if close else ""
+        raise PrcliError(
+            f"unknown overcooked layout {name!r}; {mean}the {len(usable)} of the package's {len(known)} layouts that "
+            f"prcli loads (two chefs, literals only): {', '.join(usable)}"
+        )
     return known[name]
+
+
+def _two_chef_literal(path: Path) -> bool:
+    """Whether a shipped layout is one prcli loads: a dict literal whose grid has exactly chefs 1 and 2."""
+    try:
+        spec = ast.literal_eval(path.read_text())
+    except (SyntaxError, ValueError, TypeError, MemoryError, RecursionError, UnicodeDecodeError):
+        return False
+    grid = spec.get("grid") if isinstance(spec, dict) else None
+    return isinstance(grid, str) and sorted(c for c in grid if c.isdigit()) == ["1", "2"]
 
 
 def parse_factory_ref(env: str) -> FactoryRef:
