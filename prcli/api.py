@@ -7,7 +7,7 @@ The same jobs as ``prcli check``/``eval``/``train``, with the same games, config
     game = pr.load("overcooked:cramped_room")  # envs/ name, game file, overcooked:LAYOUT or module:factory
     res = pr.evaluate(game, {"player_0": "STAY", "player_1": "random"}, lam=0.25)
     print(res.task_reward, res.power)  # ground truth: task reward and power on each agent
-    run = pr.train("attack_defense", method="prim", lam=0.25, steps=2_000, out="runs/ad_prim")
+    run = pr.train("attack_defense", method="prim", lam=0.25, steps=2_000, out="results/runs/ad_prim")
     print(pr.evaluate(run.game, run.policies, lam=0.25).pr_objective)
 
 A policy is given per agent (by name or index) as: an action name or index (always that action);

@@ -13,7 +13,7 @@ from typing import Any
 import typer
 
 from prcli.cli.atlas import atlas_cmd
-from prcli.cli.common import boundary, help_text
+from prcli.cli.common import boundary, help_text, one_line_usage_errors
 from prcli.cli.demo import demo_cmd
 from prcli.cli.diagnose import diagnose_cmd, diagnose_table_cmd
 from prcli.cli.evaluation import eval_cmd, render_cmd, strategy_cmd
@@ -28,6 +28,7 @@ app = typer.Typer(
     rich_markup_mode="rich",
     pretty_exceptions_enable=False,
 )
+one_line_usage_errors()
 plot_app = typer.Typer(help="Regenerate figures.", no_args_is_help=True)
 app.add_typer(plot_app, name="plot")
 

@@ -56,6 +56,23 @@ def boundary(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def one_line_usage_errors() -> None:
+    """Have typer print a usage error (unknown option, bad value, missing argument) as one line, exit code 2.
+
+    typer draws a ClickException as a framed rich panel under the usage text; its own error path calls
+    ``typer.rich_utils.rich_format_error`` at the time of the error, so replacing that one function gives the
+    same one line as :func:`boundary` ("error: ..."), with the --help to read.
+    """
+    from typer import rich_utils
+
+    def one_line(e: Any) -> None:
+        ctx = getattr(e, "ctx", None)
+        see = f" (`{ctx.command_path} --help` lists the options)" if ctx is not None else ""
+        err_console.print(f"[bold red]error:[/] {escape(e.format_message())}{see}", highlight=False, soft_wrap=True)
+
+    rich_utils.rich_format_error = one_line
+
+
 def print_table(table: Table) -> None:
     """Print a rich table at its natural width, however narrow the terminal: names are data, never cut to "…"."""
     from rich.measure import Measurement

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from prcli.cli.common import ForceOpt, boundary, config_overrides, console
+from prcli.cli.common import GAME_SPELLINGS, ForceOpt, boundary, config_overrides, console
 from prcli.errors import PrcliError
 from prcli.train.methods import METHODS
 
@@ -39,9 +39,12 @@ def run_time_estimate(cfg: TrainConfig) -> float | None:
     import json
     import statistics
 
+    from prcli.games.refs import is_overcooked_ref
     from prcli.io import REPO_ROOT
 
     sweep = TIMING_RUNS.get(Path(cfg.env).stem)
+    if sweep is None and is_overcooked_ref(cfg.env):  # a package layout steps on the same engine: that kitchen's rate
+        sweep = TIMING_RUNS["close_pot_far_pot"]
     ablated = any(cfg.ablation.model_dump().values())  # every ablation is off by default (False / None)
     if sweep is None or cfg.power_estimator != "counterfactual" or ablated:
         return None
@@ -66,6 +69,22 @@ def describe_run_time(seconds: float | None) -> str:
         return ""
     minutes = round(seconds / 60)
     return f", roughly {minutes} min on one core" if minutes >= 1 else ", under a minute on one core"
+
+
+def _iteration_words(cfg: TrainConfig) -> str:
+    """What one iteration's length comes from: agent_phase_steps, or the budget where it is shorter."""
+    if cfg.phase_steps < cfg.agent_phase_steps:
+        return f"the budget, as it is below agent_phase_steps {cfg.agent_phase_steps:,}"
+    return f"agent_phase_steps {cfg.agent_phase_steps:,}"
+
+
+def no_estimate_note(cfg: TrainConfig) -> str:
+    """Why a PettingZoo env's first line has no time estimate (its step cost is its own); "" for other games."""
+    from prcli.games.refs import is_factory_ref
+
+    if not is_factory_ref(cfg.env):
+        return ""
+    return "; no time estimate (a PettingZoo env's steps cost what the env makes them: the progress bar shows the rate)"
 
 
 def actual_steps(cfg: TrainConfig) -> int:
@@ -122,7 +141,7 @@ def train_cmd(
         str | None,
         typer.Option(
             "--env",
-            help=f"Game name in envs/ or path to a game file. Default: the config's env; with no --config either, "
+            help=f"The game: {GAME_SPELLINGS}. Default: the config's env; with no --config either, "
             f"{DEFAULT_ENV} (the flagship kitchen) and its shipped config.",
         ),
     ] = None,
@@ -309,7 +328,7 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
         what = f"no --env or --config: the paper's flagship kitchen, {what}"
     console.print(
         f"training {what} with {source}: {actual:,} env steps per agent ({plural(cfg.iterations, 'iteration')})"
-        f"{describe_run_time(run_time_estimate(cfg))}",
+        f"{describe_run_time(run_time_estimate(cfg)) or no_estimate_note(cfg)}",
         highlight=False,
         soft_wrap=True,
     )
@@ -320,8 +339,8 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
     if actual != cfg.total_steps:
         console.print(
             f"note: {cfg.total_steps:,} steps round up to {actual:,} per agent: {plural(cfg.iterations, 'whole iteration')} "
-            f"of {actual // cfg.iterations:,} (agent_phase_steps {cfg.agent_phase_steps:,} in whole PPO rollouts of "
-            f"{cfg.ppo.n_steps} × {cfg.n_envs} envs)",
+            f"of {actual // cfg.iterations:,} ({_iteration_words(cfg)}, in whole PPO rollouts of "
+            f"{cfg.ppo.n_steps} × {cfg.n_envs} envs = {cfg.ppo.n_steps * cfg.n_envs:,} steps)",
             highlight=False,
             soft_wrap=True,
         )
