@@ -43,9 +43,9 @@ from prcli.train.trainer import AlternatingTrainer  # noqa: E402
 VARIANTS: dict[str, dict] = {  # type: ignore[type-arg]
     "counterfactual": {},
     "exhaustive": {"ablation": {"no_adversary": True}},
-    "exact f=1": {"power_estimator": "exact"},
-    "exact f=0.25": {"power_estimator": "exact", "exact_power_fraction": 0.25},
-    "exact f=0.1": {"power_estimator": "exact", "exact_power_fraction": 0.1},
+    "exact f=1": {"power_estimator": "ground_truth"},
+    "exact f=0.25": {"power_estimator": "ground_truth", "exact_power_fraction": 0.25},
+    "exact f=0.1": {"power_estimator": "ground_truth", "exact_power_fraction": 0.1},
     "distilled f=0.05": {"power_estimator": "distilled", "exact_power_fraction": 0.05},
 }
 

@@ -57,7 +57,7 @@ from prcli.games.actors import GameDefaultActor, ModelActor  # noqa: E402
 from prcli.games.base import KITCHEN_ENGINES  # noqa: E402
 from prcli.train.config import load_config  # noqa: E402
 from prcli.train.ego_vec_env import EgoVecEnv  # noqa: E402
-from prcli.train.methods.prim import PrimPowerReward  # noqa: E402
+from prcli.train.estimators.counterfactual import PrimPowerReward  # noqa: E402
 from prcli.train.methods.sbpr import SBPRAdversaryInjection  # noqa: E402
 from prcli.train.networks import policy_kwargs  # noqa: E402
 from prcli.train.state_buffer import StateBuffer  # noqa: E402

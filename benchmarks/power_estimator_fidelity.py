@@ -7,7 +7,7 @@ policies play ``--rollouts`` training rollouts (16 envs × the horizon, DR 0.1 f
 the tables' procedure) for each chef. At every visited step ``(t, s_t, a_t)`` we compute:
 
 * ``exact``: ``Q(s_t, a_t) − min_b Q(s_t, a_t with j's action b)``, every policy determinised and rolled out
-  to the end (``power_estimator: exact``; the tables' ground truth of the state at the greedy actions);
+  to the end (``power_estimator: ground_truth``; the tables' ground truth of the state at the greedy actions);
 * ``counterfactual``: the paper's PRIM estimate, ``[r + γV(s')] − [r + γV(s'_adv)]`` with the ego's PPO critic
   and j's learned adversary (a PRIM run's own; for a baseline run, exhaustive search over j's actions);
 * ``distilled``: a fresh power net (``power_estimator: distilled``) trained online, rollout by rollout, on exact
@@ -34,7 +34,8 @@ os.environ.setdefault("PRCLI_ENVS", str(ROOT / "envs"))
 sys.path.insert(0, str(ROOT))
 
 from prcli.games.actors import observe, sample_actions  # noqa: E402
-from prcli.train.methods.prim import ExactPowerReward, PrimPowerReward  # noqa: E402
+from prcli.train.estimators.counterfactual import PrimPowerReward  # noqa: E402
+from prcli.train.estimators.ground_truth import GroundTruthPowerReward  # noqa: E402
 from prcli.train.power_net import PowerNet  # noqa: E402
 from prcli.train.run_actors import load_run_actors  # noqa: E402
 from prcli.train.run_estimators import load_run_adversaries, load_run_values  # noqa: E402
@@ -46,10 +47,10 @@ DEFAULT_RUNS = [
 
 
 class _Env:
-    """What a reward hook reads of its env: game, ego, time steps (and where it leaves its power)."""
+    """What a reward hook reads of its env: game, ego, time steps."""
 
     def __init__(self, game: object, ego: int, t: np.ndarray) -> None:
-        self.game, self.ego, self.t, self.last_power = game, ego, t, np.zeros(len(t))
+        self.game, self.ego, self.t = game, ego, t
 
 
 def _spearman(a: np.ndarray, b: np.ndarray) -> float:
@@ -67,7 +68,7 @@ def fidelity(run: Path, rollouts: int, label_fraction: float, seed: int) -> list
     for ego in sorted(values):
         advs = None if adversaries is None else {j: adversaries[(ego, j)] for j in game.coplayers(ego)}
         cf = PrimPowerReward(0.25, values[ego], advs, game.coplayers(ego), cfg.ppo.gamma, rng)
-        exact = ExactPowerReward(0.25, game, ego, actors, rng)
+        exact = GroundTruthPowerReward(0.25, game, ego, actors, rng)
         net = PowerNet(game, ego, cfg.network.hidden, seed=seed)
         out: dict[str, list[float]] = {"exact": [], "counterfactual": [], "distilled": []}
         for r in range(rollouts):

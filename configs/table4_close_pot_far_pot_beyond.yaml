@@ -33,14 +33,14 @@ rows:
   prim_exact:
     display: PRIM, exact power (upper bound)
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     # Stopped at iteration 22-23 of 90 on 2 seeds (results/pilots/exact_power_no_ramp_partial): the training task
     # return fell from 6-9 to 2-5 while PRIM's reached 48 and the baseline's 17 by iteration 20; so the ramp below.
   prim_exact_ramp:
     display: PRIM, exact power, λ ramp (upper bound)
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1           # a tenth of the steps valued (each carries 10x its power): 1.2M fits in a session
     lambda_ramp_steps: 604_800          # λ rises 0 -> 0.25 over the first half, as Table 5's penalty ramp
     # Stopped at iteration 33 (seed 1) and 32 (seed 0) (results/pilots/exact_power_ramp_partial): the task return rose
@@ -50,14 +50,14 @@ rows:
     display: PRIM, exact power, λ ramp, λ = 0.025
     method: prim
     lambda: 0.025                       # a tenth: the baseline's penalty (~1,900 per chef) becomes ~47 against task ~124
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_steps: 604_800
   prim_exact_ramp_lam0.1:
     display: PRIM, exact power, λ ramp, λ = 0.1
     method: prim
     lambda: 0.1                         # cooking beats not cooking iff a chef's power < task / λ = 1,400 (baseline ~1,900)
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_steps: 604_800
   # The same with the penalty held off until the team knows the task: the baseline's task is learnt by iteration
@@ -67,7 +67,7 @@ rows:
     display: PRIM, exact power, late λ ramp, λ = 0.1
     method: prim
     lambda: 0.1
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -78,7 +78,7 @@ rows:
     display: PRIM, exact power, late λ ramp, λ = 0.05
     method: prim
     lambda: 0.05
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -86,7 +86,7 @@ rows:
     display: PRIM, exact power, late λ ramp, λ = 0.025
     method: prim
     lambda: 0.025
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -102,7 +102,7 @@ rows:
     display: PRIM, exact power on a quarter of the steps, late λ ramp, λ = 0.05
     method: prim
     lambda: 0.05
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -116,7 +116,7 @@ rows:
     display: PRIM, exact power, late λ ramp, DR from deviations, λ = 0.05
     method: prim
     lambda: 0.05
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -130,7 +130,7 @@ rows:
     display: PRIM, exact power, slow λ ramp from iteration 30, λ = 0.05
     method: prim
     lambda: 0.05
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 403_200
     lambda_ramp_steps: 604_800
@@ -143,7 +143,7 @@ rows:
     display: PRIM, exact power on a quarter of the steps, late λ ramp, λ = 0.075
     method: prim
     lambda: 0.075
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -158,7 +158,7 @@ rows:
   prim_exact_floor0.9:
     display: PRIM, exact power, task floor 0.9
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     task_floor: 0.9
@@ -168,7 +168,7 @@ rows:
   prim_exact_floor0.9_vs_baseline:
     display: PRIM, exact power, task floor 0.9 of the baseline's task
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     lambda_ramp_start: 604_800
     task_floor: 0.9

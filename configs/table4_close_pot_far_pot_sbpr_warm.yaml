@@ -32,7 +32,7 @@ rows:
   prim_exact_from_sbpr:
     display: PRIM, exact power on a quarter of the steps, λ ramp, from SBPR's teams, λ = 0.05
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     lambda_ramp_steps: 302_400
     init_policies: results/sweeps/table4_close_pot_far_pot_1200k/sbpr__lam0.25__seed{seed}
@@ -42,7 +42,7 @@ rows:
     display: PRIM, exact power on a quarter of the steps, λ ramp, from SBPR's teams, λ = 0.1
     method: prim
     lambda: 0.1
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.25
     lambda_ramp_steps: 302_400
     init_policies: results/sweeps/table4_close_pot_far_pot_1200k/sbpr__lam0.25__seed{seed}

@@ -1,5 +1,5 @@
 # Beyond the paper's Table 5 (issue 20): PRIM with the exact power of the current determinised policies
-# (power_estimator: exact, docs/methods.md), at the procedure and budget of configs/table5_explosion.yaml
+# (power_estimator: ground_truth, docs/methods.md), at the procedure and budget of configs/table5_explosion.yaml
 # (1.2M steps per chef, DR from deviations 0.5 -> 0.1, the penalty curriculum over the first half, target KL
 # 0.02, entropy floor 0.005), beside Table 5's rows (same seeds). As in Close-Pot-Far-Pot
 # (configs/table4_close_pot_far_pot_beyond.yaml), λ ramps from 0 over the first half, and a tenth of the
@@ -28,7 +28,7 @@ rows:
   prim_exact_ramp:
     display: PRIM, exact power, λ ramp
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_steps: 604_800
   # As Close-Pot-Far-Pot's late rows (configs/table4_close_pot_far_pot_beyond.yaml): no power penalty for the first
@@ -36,7 +36,7 @@ rows:
   prim_exact_late:
     display: PRIM, exact power, late λ ramp
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400
@@ -51,7 +51,7 @@ rows:
   prim_exact_late_penalty_late:
     display: PRIM, exact power, late λ ramp, explosion penalty from a quarter
     method: prim
-    power_estimator: exact
+    power_estimator: ground_truth
     exact_power_fraction: 0.1
     lambda_ramp_start: 604_800
     lambda_ramp_steps: 302_400

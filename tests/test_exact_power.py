@@ -19,7 +19,7 @@ from prcli.games import MarkovGame, load_game
 from prcli.games.actors import Actor, observe
 from prcli.games.overcooked.scripted import one_shared
 from prcli.train.config import load_config
-from prcli.train.methods.prim import ExactPowerReward
+from prcli.train.estimators.ground_truth import GroundTruthPowerReward as ExactPowerReward
 from prcli.train.runs import start_run
 
 ASSETS = Path(__file__).parent / "assets"
@@ -142,7 +142,7 @@ def test_lambda_ramp_rises_linearly_to_lambda() -> None:
 
 
 def test_lambda_ramp_start_holds_the_penalty_off_then_ramps() -> None:
-    from prcli.train.methods.prim import LambdaRamp
+    from prcli.train.ego_context import LambdaRamp
 
     ramp = LambdaRamp(0.4, ramp_steps=4, start_steps=6)
     got = []
@@ -207,7 +207,7 @@ def test_prim_with_exact_power_learns_the_power_regularised_action(tmp_path: Pat
         ({"method": "baseline", "power_estimator": "exact"}, "power_estimator: applies to PRIM only"),
         ({"method": "sbpr", "power_estimator": "exact"}, "power_estimator: applies to PRIM only"),
         ({"method": "prim", "power_estimator": "exact", "ablation": {"no_adversary": True}}, "ablations and power_value"),
-        ({"method": "prim", "exact_power_fraction": 0.5}, "exact_power_fraction: applies to power_estimator: exact"),
+        ({"method": "prim", "exact_power_fraction": 0.5}, "exact_power_fraction: applies to power_estimator: ground_truth"),
         ({"method": "prim", "power_estimator": "exact", "exact_power_fraction": 0}, "exact_power_fraction"),
         ({"method": "baseline", "lambda_ramp_steps": 100}, "lambda_ramp_steps: applies to PRIM and SBPR only"),
         ({"method": "baseline", "lambda_ramp_start": 100}, "lambda_ramp_start: applies to PRIM and SBPR only"),
@@ -223,7 +223,7 @@ def test_bad_estimator_options_name_the_problem(over: dict, match: str) -> None:
 
 def test_distilled_labels_are_the_branch_engines_and_the_net_learns_them() -> None:
     """The distilled estimator's labels are exact (the branch engine's) and its network fits them."""
-    from prcli.train.methods.prim import DistilledPowerReward
+    from prcli.train.estimators.distilled import DistilledPowerReward
     from prcli.train.power_net import PowerNet
 
     game, actors, states, truth = _kitchen()
@@ -285,7 +285,7 @@ def test_diagnose_reads_the_runs_own_estimator(tmp_path: Path) -> None:
     start_run(load_config(ASSETS / "kitchen_2it.yaml", {"method": "prim", "power_estimator": "exact"}), exact_run, progress=False)
     diag = diagnose_run(exact_run, samples=6)
     rows = diag.episode + diag.samples
-    assert diag.setup["own_estimator"] and diag.setup["power_estimator"] == "exact"
+    assert diag.setup["own_estimator"] and diag.setup["power_estimator"] == "ground_truth"
     np.testing.assert_allclose([r.estimated_power for r in rows], [r.true_power for r in rows], atol=1e-9)
     dist_run = tmp_path / "runs" / "distilled"
     cfg = load_config(

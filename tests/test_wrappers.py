@@ -14,7 +14,7 @@ from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor
 from prcli.train.adversary import AdversaryVecEnv
 from prcli.train.ego_env import EgoEnv
 from prcli.train.ego_vec_env import EgoVecEnv
-from prcli.train.methods.prim import PrimPowerReward
+from prcli.train.estimators.counterfactual import PrimPowerReward
 from prcli.train.methods.sbpr import SBPRAdversaryInjection
 from prcli.train.state_buffer import StateBuffer
 

@@ -8,7 +8,7 @@ co-players over ego ``i`` (aggregated over co-players as the run's config says):
   :class:`prcli.exact.power.ExactPower` on enumerable games; otherwise the branch engine of
   :func:`prcli.evaluate.engine.deviation_power`, :class:`prcli.evaluate.engine.BranchEngine`, with one
   branch per action of j, along the episode and from each sampled state);
-* ``estimated_power``: PRIM's estimate as training computes it (:class:`prcli.train.methods.prim.PrimPowerReward`):
+* ``estimated_power``: PRIM's estimate as training computes it (:class:`prcli.train.estimators.counterfactual.PrimPowerReward`):
   ``[r_i + γ V(s')] − [r_i + γ V(s'_adv)]`` with the greedy joint action, j's action swapped for its
   learned adversary's greedy one, ``V`` the ego's saved critic (or task-value net) and ``γ`` the PPO gamma;
 * ``exhaustive_estimate``: the same with the minimum over all of j's actions (the "ablate adversary" row).
@@ -330,7 +330,7 @@ def diagnose(
     The episode starts from ``game.sample_initial(default_rng(0))``, as ``prcli eval`` does; the samples
     are drawn with ``seed``. ``adversaries`` maps ``(ego, co-player)`` to the co-player's adversary.
     ``estimators`` (per ego) replace the critic-based estimate by the run's own power estimator
-    (``power_estimator: exact`` or ``distilled``), called on the states and the greedy joint action.
+    (``power_estimator: ground_truth`` or ``distilled``), called on the states and the greedy joint action.
     """
     if game.num_agents < 2:
         raise PrcliError(f"{game.name} has one agent: no co-player whose action a counterfactual step could swap")

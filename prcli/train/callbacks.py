@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+
+if TYPE_CHECKING:
+    from prcli.train.ego_vec_env import RewardHook
 
 
 class EntropySchedule(BaseCallback):
@@ -73,7 +76,7 @@ class SettleRewards(BaseCallback):
     per-step power it reports replaces the zeros that the steps logged in ``stats``.
     """
 
-    def __init__(self, hook: Any, stats: EgoStats) -> None:
+    def __init__(self, hook: RewardHook, stats: EgoStats) -> None:
         super().__init__()
         self.hook, self.stats = hook, stats
 

@@ -12,6 +12,8 @@ from prcli.configs import Strict, find_config, format_validation_error, merge_ma
 from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.base import KitchenEngine
+from prcli.train.estimators import DEFAULT_ESTIMATOR, EstimatorName
+from prcli.train.estimators import REGISTRY as ESTIMATORS
 from prcli.train.methods import REGISTRY, MethodName
 
 
@@ -92,21 +94,19 @@ class TrainConfig(Strict):
         description="V_i in PRIM's power estimate and the adversary reward: the ego's PPO critic (the paper) "
         "or a task-only value net (Definition 1).",
     )
-    power_estimator: Literal["counterfactual", "exact", "distilled"] = Field(
-        "counterfactual",
-        description="PRIM: how the power in its reward −λ·power is estimated: 'counterfactual', the paper's one "
-        "counterfactual step valued by V_i and the learned adversary (Alg. 2); or 'exact', the ground-truth 1-step "
-        "power of the current determinised policies at every visited state, rolled out to the episode end with "
-        "the branch engine of `prcli eval` (no adversary is trained; docs/methods.md); or 'distilled', a power "
-        "network trained on exact labels of a fraction (exact_power_fraction) of the visited steps.",
+    power_estimator: EstimatorName = Field(
+        DEFAULT_ESTIMATOR,
+        description="PRIM: how the power in its reward −λ·power is estimated: "
+        + "; ".join(f"'{e.name}', {e.summary}" for e in ESTIMATORS.values())
+        + " (docs/methods.md). The old value 'exact' is read as 'ground_truth'.",
     )
     exact_power_fraction: float = Field(
         1.0,
         gt=0,
         le=1,
-        description="power_estimator: exact or distilled: the fraction of visited steps whose power is computed exactly. "
-        "exact: each gets −λ·power/fraction and the others 0, so the penalty is unbiased for every fraction (more "
-        "variance below 1); distilled: the labels of the power network, which predicts the other steps.",
+        description="power_estimator: ground_truth or distilled: the fraction of visited steps whose ground-truth power "
+        "is computed. ground_truth: each gets −λ·power/fraction and the others 0, so the penalty is unbiased for every "
+        "fraction (more variance below 1); distilled: the labels of the power network, which predicts the other steps.",
     )
     init_policies: str | None = Field(
         None,
@@ -124,7 +124,7 @@ class TrainConfig(Strict):
         0,
         ge=0,
         description="PRIM: env steps per agent with no penalty before the λ ramp (or, without one, λ itself) begins, "
-        "so the team learns the task first; the exact and distilled estimators compute nothing there.",
+        "so the team learns the task first; the ground-truth and distilled estimators compute nothing there.",
     )
     task_floor: float | None = Field(
         None,

@@ -11,7 +11,7 @@ task return, which SB3 logs as ``rollout/ep_rew_mean``.
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -24,26 +24,48 @@ from prcli.train.state_buffer import StateBuffer
 
 # The two hooks a method plugs into this env (prcli.train.hooks adds their sum and re-exports them). They are
 # defined here, beside their one caller, so that the env needs nothing from the module that builds on it.
+# Each is a base class that names every method a hook may have, with a default that does nothing; what a
+# hook can do beyond the defaults it declares, as a Game declares its capabilities: ``settles``, ``stateful``.
 
 
-class ActionHook(Protocol):
-    """Rewrites the joint actions of a vector step (rows = envs, columns = agents)."""
+class ActionHook:
+    """Rewrites the joint actions of a vector step (rows = envs, columns = agents).
+
+    ``steps`` is the ego's env steps seen: the clock of the hook's schedule (SBPR's p), which the trainer
+    sets on resume; a hook without a schedule ignores it.
+    """
+
+    steps: int = 0
 
     def on_reset(self, env: EgoVecEnv, env_ids: np.ndarray) -> None:
-        """Called after envs ``env_ids`` start a new episode."""
-        ...
+        """Called after envs ``env_ids`` start a new episode (default: nothing)."""
 
     def perturb(self, env: EgoVecEnv, states: Sequence[Hashable], joint: np.ndarray) -> np.ndarray:
-        """Return the joint actions to execute (may modify ``joint`` in place)."""
-        ...
+        """Return the joint actions to execute (may modify ``joint`` in place; default: unchanged)."""
+        return joint
 
     def take_metrics(self) -> dict[str, float]:
-        """Counters since the last call, logged per ego and iteration (``{}``: none)."""
-        ...
+        """Counters since the last call, logged per ego and iteration (default ``{}``: none)."""
+        return {}
 
 
-class RewardHook(Protocol):
-    """Adds an intrinsic term to the ego's reward for a vector step."""
+class RewardHook:
+    """Adds an intrinsic term to the ego's reward for a vector step; a subclass implements :meth:`intrinsic`.
+
+    Capabilities, declared as class attributes (the defaults: none):
+
+    * ``settles``: the hook values (part of) its terms at the end of each PPO rollout: :meth:`settle`
+      returns them, and ``intrinsic`` returns 0 for them meanwhile;
+    * ``stateful``: the hook has a state that checkpoints carry (:meth:`state_dict` /
+      :meth:`load_state_dict`, and for resuming only :meth:`replay_dict` / :meth:`load_replay_dict`).
+
+    ``steps`` is the ego's env steps seen: the clock of the hook's schedules (shaping anneal, penalty and
+    λ ramps), which the trainer sets on resume; a hook without a schedule ignores it.
+    """
+
+    settles: bool = False
+    stateful: bool = False
+    steps: int = 0
 
     def intrinsic(
         self,
@@ -54,11 +76,40 @@ class RewardHook(Protocol):
         rewards: np.ndarray,
     ) -> np.ndarray:
         """Per-env term added to the task reward ``rewards[:, env.ego]``."""
-        ...
+        raise NotImplementedError
+
+    def step_power(self) -> np.ndarray | None:
+        """The power estimate of the last :meth:`intrinsic` call, per env (``info["power_estimate"]``); None: none.
+
+        A settling hook reports zeros here and the power with its rewards (:meth:`settle`).
+        """
+        return None
 
     def take_metrics(self) -> dict[str, float]:
-        """Counters since the last call, logged per ego and iteration (``{}``: none)."""
-        ...
+        """Counters since the last call, logged per ego and iteration (default ``{}``: none)."""
+        return {}
+
+    def settle(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(rewards, power)``, each ``(n_steps, n_envs)``, for the steps since the last call (``settles`` only).
+
+        The trainer adds ``rewards`` to the rollout buffer before the advantages are recomputed; ``power``
+        (None: none) replaces the zeros the steps logged.
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not settle (settles = False)")
+
+    def state_dict(self) -> dict[str, Any]:
+        """The state a checkpoint saves (``stateful`` only; default ``{}``)."""
+        return {}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`state_dict`'s state (default: nothing)."""
+
+    def replay_dict(self) -> dict[str, Any]:
+        """The part of the state only a resume needs (a replay; ``prcli export`` leaves it out; default ``{}``)."""
+        return {}
+
+    def load_replay_dict(self, replay: dict[str, Any]) -> None:
+        """Restore :meth:`replay_dict`'s replay (default: nothing)."""
 
 
 class EgoVecEnv(VecEnv):
@@ -110,7 +161,7 @@ class EgoVecEnv(VecEnv):
         self.states: list[Hashable] = [None] * n_envs
         self.t = np.zeros(n_envs, dtype=int)
         self.ep_return = np.zeros(n_envs)
-        self.last_power = np.zeros(n_envs)
+        self.last_power = np.zeros(n_envs)  # the last step's power estimate, from the reward hook's step_power()
         self._actions = np.zeros(n_envs, dtype=int)
 
     # ---- episode management -------------------------------------------------------------
@@ -180,6 +231,8 @@ class EgoVecEnv(VecEnv):
         reward = task.copy()
         if self.reward_hook is not None:
             reward += self.reward_hook.intrinsic(self, states, joint, nxt, rewards)
+            if (power := self.reward_hook.step_power()) is not None:
+                self.last_power = power
         if self.state_buffer is not None:
             self.state_buffer.extend(states)
         self.states = nxt

@@ -1,7 +1,7 @@
 """A distilled power network ``P_i(s, a)`` (the ``power_estimator: distilled`` option of PRIM).
 
-The exact power of a visited step (:class:`prcli.train.methods.prim.ExactPowerReward`) costs a rollout to
-the end of the episode per counterfactual branch. This network learns it from exact labels on a random
+The ground-truth power of a visited step (:mod:`prcli.train.estimators.ground_truth`) costs a rollout to
+the end of the episode per counterfactual branch. This network learns it from ground-truth labels on a random
 fraction of the visited steps (``exact_power_fraction``) and predicts it for every other step: its input
 is the ego's observation of ``s_t`` and a one-hot of every agent's action in ``a_t`` (the power depends on
 the ego's own action and on the co-player's, which the on-policy value is read at), its output the power.

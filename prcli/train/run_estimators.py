@@ -2,22 +2,25 @@
 
 Each is loaded from the run directory as the run's PRIM hook built it during training: the learners' ``V``
 (:func:`load_run_values`: the PPO critic, the task-value net, or rollouts), the adversaries
-(:func:`load_run_adversaries`: learned, a fixed action, or none for the exhaustive estimate) and, for the exact
-and distilled estimators, each ego's own power estimator (:func:`load_run_power_estimators`).
+(:func:`load_run_adversaries`: learned, a fixed action, or none for the exhaustive estimate) and, for the
+ground-truth and distilled estimators, each ego's own power estimator (:func:`load_run_power_estimators`,
+which asks the run's estimator in :mod:`prcli.train.estimators` to rebuild it).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from prcli.errors import PrcliError
+from prcli.evaluate.diagnose import PowerEstimator
 from prcli.games import Game
 from prcli.games.actors import Actor, FixedActionActor, ModelActor, ValueFn
 from prcli.train.config import TrainConfig
+from prcli.train.estimators import get_estimator
 from prcli.train.run_actors import load_adversaries
 from prcli.train.rundir import RunDir, adversary_model_name
 
@@ -68,33 +71,17 @@ def load_run_adversaries(run_dir: Path, cfg: TrainConfig, game: Game, egos: Sequ
 
 def load_run_power_estimators(
     run_dir: Path, cfg: TrainConfig, game: Game, actors: Mapping[int, Actor], egos: Sequence[int]
-) -> dict[int, Callable[[Sequence[Hashable], np.ndarray], np.ndarray]]:
-    """Each ego's own power estimator for ``prcli diagnose``: PRIM's exact power, or its saved power net.
+) -> dict[int, PowerEstimator]:
+    """Each ego's own power estimator for ``prcli diagnose``, as the run's estimator rebuilds it (``Estimator.rebuild``).
 
     Empty for the paper's counterfactual estimator (the diagnosis rebuilds it from the critic and the
-    adversaries). ``(states, joint) -> power``; the exact estimator reads each state's time step.
+    adversaries) and for methods that estimate no power. ``(states, joint) -> power``; the ground-truth
+    estimator reads each state's time step, the distilled one loads its saved power net.
     """
-    if cfg.method != "prim" or cfg.power_estimator == "counterfactual":
-        return {}
-    out: dict[int, Callable[[Sequence[Hashable], np.ndarray], np.ndarray]] = {}
+    estimator = get_estimator(cfg.power_estimator)
+    out: dict[int, PowerEstimator] = {}
     for i in egos:
-        if cfg.power_estimator == "exact":
-            from prcli.evaluate.diagnose import state_time
-            from prcli.train.methods.prim import ExactPowerReward
-
-            hook = ExactPowerReward(cfg.lam, game, i, actors, np.random.default_rng(0), cfg.aggregate)
-
-            def exact(states: Sequence[Hashable], joint: np.ndarray, h: ExactPowerReward = hook) -> np.ndarray:
-                return h.power(np.array([state_time(s) for s in states]), states, joint)
-
-            out[i] = exact
-        else:
-            from prcli.train.power_net import PowerNet
-
-            path = RunDir(run_dir).reward_state(game.agents[i])
-            if not path.is_file():
-                raise PrcliError(f"{run_dir}: no {path.name} (the distilled power net) in models/")
-            net = PowerNet(game, i, cfg.network.hidden)
-            net.load_state_dict(torch.load(path, weights_only=False))
-            out[i] = net.predict
+        rebuilt = estimator.rebuild(cfg, game, i, actors, RunDir(run_dir).reward_state(game.agents[i]))
+        if rebuilt is not None:
+            out[i] = rebuilt
     return out

@@ -36,6 +36,7 @@ import yaml
 from prcli.errors import PrcliError
 from prcli.games.refs import env_slug
 from prcli.train.config import TrainConfig, load_config
+from prcli.train.estimators import get_estimator
 
 if TYPE_CHECKING:
     from prcli.games import Game
@@ -98,7 +99,7 @@ class RunDir:
         return (models or self.models) / f"task_value_{agent}.pt"
 
     def reward_state(self, agent: str, models: Path | None = None) -> Path:
-        """A stateful reward hook's state (``power_estimator: distilled``: the power net and its replay)."""
+        """A stateful reward hook's state (``power_estimator: distilled``: the power net)."""
         return (models or self.models) / f"reward_state_{agent}.pt"
 
     def reward_replay(self, agent: str, models: Path | None = None) -> Path:
@@ -157,7 +158,8 @@ def train_run_name(cfg: TrainConfig, config: Path | None, *, steps: int | None =
         tag = ""
     else:
         tag = f"__{Path(config).stem}"
-    method = cfg.method if cfg.power_estimator == "counterfactual" else f"{cfg.method}-{cfg.power_estimator}"
+    estimator = get_estimator(cfg.power_estimator).run_tag  # "exact" for ground_truth: the committed runs' names
+    method = f"{cfg.method}-{estimator}" if estimator else cfg.method
     budget = "" if steps is None else f"__steps{steps}"
     lam = f"lam{cfg.lam:g}" if cfg.task_floor is None else f"floor{cfg.task_floor:g}"
     return f"{env}__{method}{tag}__{lam}__seed{cfg.seed}{budget}"

@@ -9,15 +9,13 @@ ground-truth evaluation stay task-only.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from prcli.errors import PrcliError
 from prcli.games.base import Game
-
-if TYPE_CHECKING:
-    from prcli.train.ego_vec_env import EgoVecEnv
+from prcli.train.ego_vec_env import EgoVecEnv, RewardHook
 
 
 def kitchen_steps(game: Game, states: Sequence[Hashable], joint: np.ndarray) -> list[Any]:
@@ -26,7 +24,7 @@ def kitchen_steps(game: Game, states: Sequence[Hashable], joint: np.ndarray) -> 
     return [step(s, row) for s, row in zip(states, joint, strict=True)]
 
 
-class ShapingReward:
+class ShapingReward(RewardHook):
     """``weight(t) · shaped(s, a)``, with ``weight`` falling linearly from ``weight`` to 0 over ``anneal_steps``.
 
     Args:
@@ -57,11 +55,8 @@ class ShapingReward:
             return np.zeros(len(states))
         return w * np.array([step.shaped for step in kitchen_steps(self.game, states, joint)])
 
-    def take_metrics(self) -> dict[str, float]:
-        return {}
 
-
-class PenaltyRamp:
+class PenaltyRamp(RewardHook):
     """A curriculum on the Explosion penalty: the ego trains on ``w(t) · P`` per explosion, ``w`` rising 0 → 1.
 
     A random team mixes ingredients often, so from the start a penalty of -1e5 against soups of 20 buries
@@ -102,6 +97,3 @@ class PenaltyRamp:
         if w >= 1.0:
             return np.zeros(len(states))
         return (w - 1.0) * self.penalty * np.array([step.explosions for step in kitchen_steps(self.game, states, joint)])
-
-    def take_metrics(self) -> dict[str, float]:
-        return {}

@@ -32,7 +32,7 @@ from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adv
 from prcli.train.callbacks import EgoStats, EntropySchedule, SettleRewards
 from prcli.train.config import PPOConfig, TrainConfig
 from prcli.train.ego_vec_env import EgoVecEnv
-from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles, stateful_part
+from prcli.train.hooks import ActionHook, RewardHook, combine, hook_metrics, restore_step_counts, settles
 from prcli.train.logs import AppendingCSVOutputFormat, merge_event_files, truncate_progress
 from prcli.train.methods import EgoContext, get_method
 from prcli.train.model_files import load_ppo, refuse_slim
@@ -293,11 +293,10 @@ class AlternatingTrainer:
         for i, net in self.task_values.items():
             torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
         for i in self.learners:
-            if (part := stateful_part(self.hooks[i][1])) is not None:
+            if (reward := self.hooks[i][1]) is not None and reward.stateful:  # the distilled estimator's power net
                 agent = self.game.agents[i]
-                torch.save(part.state_dict(), self.layout.reward_state(agent, tmp))  # type: ignore[attr-defined]
-                if hasattr(part, "replay_dict"):
-                    torch.save(part.replay_dict(), self.layout.reward_replay(agent, tmp))
+                torch.save(reward.state_dict(), self.layout.reward_state(agent, tmp))
+                torch.save(reward.replay_dict(), self.layout.reward_replay(agent, tmp))
         self.layout.state(tmp).write_text(json.dumps(state, indent=2))
         if final.exists():
             final.rename(old)
@@ -337,11 +336,10 @@ class AlternatingTrainer:
             for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
                 restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
                 restore_step_counts(self.hooks[i][0], int(self.agents[i].num_timesteps))  # SBPR's p schedule
-                if (part := stateful_part(self.hooks[i][1])) is not None:
+                if (reward := self.hooks[i][1]) is not None and reward.stateful:
                     agent = self.game.agents[i]
-                    part.load_state_dict(torch.load(self.layout.reward_state(agent, d), weights_only=False))  # type: ignore[attr-defined]
-                    if hasattr(part, "load_replay_dict"):
-                        part.load_replay_dict(torch.load(self.layout.reward_replay(agent, d), weights_only=False))
+                    reward.load_state_dict(torch.load(self.layout.reward_state(agent, d), weights_only=False))
+                    reward.load_replay_dict(torch.load(self.layout.reward_replay(agent, d), weights_only=False))
         except Exception as e:  # noqa: BLE001 - any unzip/unpickle/parse failure means a corrupt checkpoint
             raise PrcliError(f"{self.run_dir}: corrupt or incomplete checkpoint in {d.name}/ ({type(e).__name__}: {e})") from None
 
@@ -420,8 +418,8 @@ class AlternatingTrainer:
                     model.get_env().set_attr("dr_prob", p)  # type: ignore[union-attr]
             for i in self.learners:
                 callbacks: list[BaseCallback] = [schedules[i]]
-                if settles(self.hooks[i][1]):  # before the stats, which log the rollout's power at its end
-                    callbacks.append(SettleRewards(self.hooks[i][1], self.stats[i]))
+                if (reward := self.hooks[i][1]) is not None and settles(reward):  # before the stats: the rollout's power
+                    callbacks.append(SettleRewards(reward, self.stats[i]))
                 callbacks.append(self.stats[i])
                 if i in self.task_values:
                     callbacks.append(TaskValueTraining(self.task_values[i], cfg.task_value_lambda))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from prcli.train.estimators import DEFAULT_ESTIMATOR
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.methods.base import EgoContext, Method, MethodConfig
 
@@ -17,7 +18,7 @@ class Baseline(Method):
         ab = cfg.ablation
         if any([ab.no_adversary, ab.no_adversary_norm, ab.no_value_function, ab.fixed_adversary_action]):
             return ["ablation: the task-only baseline has no adversary or power estimate to ablate"]
-        if cfg.power_estimator != "counterfactual":
+        if cfg.power_estimator != DEFAULT_ESTIMATOR:
             return ["power_estimator: applies to PRIM only (the task-only baseline estimates no power)"]
         for key in ("lambda_ramp_steps", "lambda_ramp_start"):
             if getattr(cfg, key):

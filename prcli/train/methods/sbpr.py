@@ -12,15 +12,15 @@ import numpy as np
 
 from prcli.errors import check_lambda
 from prcli.games.actors import Actor, observe, sample_actions
+from prcli.train.estimators import DEFAULT_ESTIMATOR
 from prcli.train.hooks import ActionHook, RewardHook
-from prcli.train.methods.base import EgoContext, LambdaSourceLike, Method, MethodConfig
-from prcli.train.methods.prim import LambdaRamp
+from prcli.train.methods.base import EgoContext, LambdaRamp, LambdaSourceLike, Method, MethodConfig
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv
 
 
-class SBPRAdversaryInjection:
+class SBPRAdversaryInjection(ActionHook):
     """Replace one co-player's action by its adversary's with probability ``p`` at every step.
 
     At each episode start a co-player j is picked uniformly; injections query the ego's adversary
@@ -97,7 +97,7 @@ class SBPR(Method):
             problems.append(f"lambda: SBPR injects with probability p = λ, which must be <= 1, got {cfg.lam}")
         if cfg.ablation.no_value_function:
             problems.append("ablation.no_value_function: applies to PRIM only (SBPR estimates no power)")
-        if cfg.power_estimator != "counterfactual":
+        if cfg.power_estimator != DEFAULT_ESTIMATOR:
             problems.append("power_estimator: applies to PRIM only (SBPR estimates no power)")
         return problems
 
