@@ -7,7 +7,7 @@ needs ``experiments``.)
 Every import counts, including those inside functions (a lazy import is still a dependency); for the
 layers, ``if TYPE_CHECKING:`` blocks are exempt (annotations). Inside one layer's package they count too:
 a lower module never needs a higher one, and a type needed only for annotations is no reason for an
-import circle (a Protocol below both breaks it: ``games/overcooked/kitchen.py``, ``train/methods/base.py``).
+import circle (a Protocol below both breaks it: ``games/overcooked/kitchen.py``, ``train/ego_context.py``).
 """
 
 from __future__ import annotations

@@ -53,7 +53,7 @@ class NetworkOptions(Protocol):
 
 
 class MethodConfig(Protocol):
-    """A run's config as a method sees it: what :meth:`Method.check` and :meth:`Method.hooks` read.
+    """A run's config as a method sees it: what ``Method.check``, ``Method.hooks`` and an estimator's ``hook`` read.
 
     :class:`prcli.train.config.TrainConfig` satisfies it (mypy checks that wherever the config passes
     itself, or sits in an :class:`EgoContext`). The config validates a method's options by asking the

@@ -4,7 +4,7 @@
 |---|---|---|
 | ``baseline`` | :mod:`prcli.train.methods.baseline` | nothing (task reward only) |
 | ``sbpr`` | :mod:`prcli.train.methods.sbpr` | an action hook: the adversary's action injected with p = λ |
-| ``prim`` | :mod:`prcli.train.methods.prim` | a reward hook: ``−λ·power`` from counterfactual steps |
+| ``prim`` | :mod:`prcli.train.methods.prim` | a reward hook: ``−λ·power`` from its estimator (:mod:`prcli.train.estimators`) |
 
 To add a method, write its module (a :class:`~prcli.train.methods.base.Method` subclass) and add it here.
 """
