@@ -120,7 +120,8 @@ def test_the_training_task_return_curve_and_the_csv_beside_every_figure(tmp_path
     want = ["prim,PRIM,player_0,1000,1.0,0.0,1,1", "prim,PRIM,player_0,2000,2.0,0.0,1,1"]
     assert (tmp_path / "pr.csv").read_text().splitlines()[1:3] == want
     bad = runner.invoke(app, ["plot", "curves", str(runs), "--metric", "power", "--out", str(tmp_path / "x.png")])
-    assert bad.exit_code == 2 and "unknown metric 'power'; expected one of ['lambda', 'pr_objective', 'task_return']" in bad.stderr
+    want_error = "unknown metric 'power'; expected one of ['lambda', 'pr_objective', 'task_return']"
+    assert bad.exit_code == 2 and want_error in bad.stderr
     assert not (tmp_path / "x.png").exists() and not (tmp_path / "x.csv").exists()
 
 
