@@ -160,12 +160,12 @@ def load_run(run_dir: str | Path) -> Run:
 
 
 def train(
-    env: str | Path,
+    env: str | Path | None = None,
     *,
-    method: str = "prim",
-    lam: float = 0.25,
+    method: str | None = None,
+    lam: float | None = None,
     steps: int | None = None,
-    seed: int = 0,
+    seed: int | None = None,
     config: str | Path | None = None,
     out: str | Path | None = None,
     progress: bool = False,
@@ -173,37 +173,43 @@ def train(
 ) -> Run:
     """``prcli train``: the same config resolution, run directory and ground-truth evaluation at the end.
 
+    The config is :func:`prcli.train.resolve.resolve_run_config`'s, as ``prcli train``'s: an argument left
+    None takes the config's value, so ``train(env, lam=0.5)`` writes the ``config.yaml`` that
+    ``prcli train --env ENV --lambda 0.5`` writes.
+
     Args:
-        env: any ``--env`` spelling (a :class:`Game` object cannot be written into the run's config).
-        method: ``baseline``, ``sbpr`` or ``prim``.
-        lam: λ, PRIM's penalty weight or SBPR's injection probability.
-        seed: the seed of every RNG.
+        env: any ``--env`` spelling (a :class:`Game` object cannot be written into the run's config); None:
+            the config's, or with no config either the flagship kitchen (close_pot_far_pot).
+        method: ``baseline``, ``sbpr`` or ``prim``; None: the config's.
+        lam: λ, PRIM's penalty weight or SBPR's injection probability; None: the config's.
+        seed: the seed of every RNG; None: the config's.
         progress: show a progress bar.
         steps: env steps per learning agent (rounded up to whole iterations); None: the config's.
         config: a YAML config; None: ``configs/<game>.yaml``, else for a kitchen the kitchen set-up scaled to
             its horizon (:mod:`prcli.train.kitchen_defaults`), else the built-in defaults.
         out: the run directory; None: ``results/runs/<name>`` as ``prcli train`` names it (it must not hold a run).
-        options: further config keys, nested as in the YAML (``n_envs=4``, ``ppo={"n_steps": 16}``).
+        options: further config keys, nested as in the YAML (``n_envs=4``, ``ppo={"n_steps": 16}``,
+            ``task_floor=0.9``, ``ablation={"no_adversary": True}``).
     """
-    from prcli.configs import merge_mappings
-    from prcli.train.config import default_config_for, load_config
-    from prcli.train.kitchen_defaults import kitchen_defaults
-    from prcli.train.rundir import train_run_name
+    from prcli.train.resolve import resolve_run_config
     from prcli.train.runs import start_run
 
     if isinstance(env, Game):
         raise PrcliError("train needs the game's name, file or module:factory (it is written into the run's config)")
-    env = str(_typed(env, "env", (str, Path), "a game name, a game file's path, overcooked:LAYOUT or module:factory"))
-    lam, seed = _number(lam, "lam"), _count(seed, "seed")
+    if env is not None:
+        env = str(_typed(env, "env", (str, Path), "a game name, a game file's path, overcooked:LAYOUT or module:factory"))
+    given: dict[str, Any] = dict(options)
+    if method is not None:
+        given["method"] = _typed(method, "method", str, "a method name (baseline, sbpr or prim)")
+    if lam is not None:
+        given["lambda"] = _number(lam, "lam")
+    if seed is not None:
+        given["seed"] = _count(seed, "seed")
     steps = None if steps is None else _count(steps, "steps")
-    _typed(method, "method", str, "a method name (baseline, sbpr or prim)")
-    path = Path(config) if config is not None else default_config_for(env)
-    base = kitchen_defaults(env) if path is None else None
-    given: dict[str, Any] = {"env": env, "method": method, "lambda": lam, "seed": seed, **options}
-    if steps is not None:
-        given["total_steps"] = steps
-    cfg = load_config(path, merge_mappings(base or {}, given))
-    name = train_run_name(cfg, path, steps=None if steps is None else cfg.total_steps)  # another budget: its own name
-    run_dir = Path(out) if out is not None else Path("results/runs") / name
-    start_run(cfg, run_dir, progress=progress)
+    arguments = [("env", "env", env), ("method", "method", method), ("lambda", "lam", lam), ("seed", "seed", seed),
+                 ("total_steps", "steps", steps)]  # fmt: skip
+    flags = {key: name for key, name, value in arguments if value is not None}  # errors name the argument
+    run = resolve_run_config(env, config, steps=steps, overrides=given, flags=flags)
+    run_dir = Path(out) if out is not None else Path("results/runs") / run.name
+    start_run(run.config, run_dir, progress=progress)
     return load_run(run_dir)

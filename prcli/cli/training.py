@@ -2,21 +2,23 @@
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import wraps
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, get_type_hints
 
 import typer
 
 from prcli.cli.common import GAME_SPELLINGS, ForceOpt, boundary, config_overrides, console
 from prcli.errors import PrcliError
-from prcli.train.methods import METHODS
+from prcli.train.resolve import DEFAULT_ENV, actual_steps, resolve_run_config
 
 if TYPE_CHECKING:
     from prcli.train.config import TrainConfig
 
 
-#: the job ``prcli train`` runs when neither --env nor --config is given: the paper's flagship kitchen
-DEFAULT_ENV = "close_pot_far_pot"
 #: the committed runs whose training times estimate a kitchen run's (the tables' current sweeps, current code)
 TIMING_RUNS = {
     "close_pot_far_pot": "results/sweeps/table4_close_pot_far_pot_1200k",
@@ -87,30 +89,6 @@ def no_estimate_note(cfg: TrainConfig) -> str:
     return "; no time estimate (a PettingZoo env's steps cost what the env makes them: the progress bar shows the rate)"
 
 
-def actual_steps(cfg: TrainConfig) -> int:
-    """Env steps per learning agent the run will take: whole iterations of whole PPO rollouts."""
-    rollout = cfg.ppo.n_steps * cfg.n_envs
-    return cfg.iterations * -(-cfg.phase_steps // rollout) * rollout
-
-
-#: the config keys ``prcli train``'s options set, by the option's name (errors in them name the option)
-OPTION_KEYS = {
-    "--env": "env",
-    "--method": "method",
-    "--lambda": "lambda",
-    "--seed": "seed",
-    "--steps": "total_steps",
-    "--no-adversary": "ablation.no_adversary",
-    "--no-adversary-norm": "ablation.no_adversary_norm",
-    "--no-value-function": "ablation.no_value_function",
-    "--adversary-action": "ablation.fixed_adversary_action",
-    "--power-estimator": "power_estimator",
-    "--init-policies": "init_policies",
-    "--task-floor": "task_floor",
-    "--task-reference": "task_reference",
-}
-
-
 def _quick_setup_note(cfg: TrainConfig, config: Path | None) -> str | None:
     """For a kitchen's shipped config: say that it is the quick set-up, and which config reproduces the table."""
     from prcli.train.config import default_config_for
@@ -135,36 +113,133 @@ def _interrupted(run_dir: Path, e: KeyboardInterrupt) -> typer.Exit:
     return typer.Exit(code=getattr(e, "exit_code", 130))
 
 
+def _floor_value(text: str) -> float:
+    """``--task-floor``'s number (one line if it is none, or outside (0, 1])."""
+    try:
+        floor = float(text)
+    except ValueError:
+        raise PrcliError(f"--task-floor: {text!r} is not a number; give a share of the reference in (0, 1], e.g. 0.9") from None
+    if not 0 < floor <= 1:
+        raise PrcliError(f"--task-floor: {floor:g} is outside (0, 1]; give a share of the reference, e.g. 0.9")
+    return floor
+
+
+def _shown(value: Any) -> str:
+    """A built-in default as ``--help`` shows it: ``0.25``, ``20,000``, ``off``, ``none``."""
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, int):
+        return f"{value:,}"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _field(key: str) -> tuple[str, Any]:
+    """The TrainConfig field behind a dotted config key: its Python name, description and built-in default."""
+    from prcli.train.config import TrainConfig
+
+    node: Any = TrainConfig.model_validate({})
+    *parents, leaf = key.split(".")
+    for part in parents:
+        node = getattr(node, part)
+    fields = type(node).model_fields
+    name = next(n for n, f in fields.items() if leaf in (n, f.alias))
+    return name, (fields[name].description or "", getattr(node, name))
+
+
+@dataclass(frozen=True)
+class ConfigFlag:
+    """A ``prcli train`` option that sets one config key, declared once in :data:`CONFIG_FLAGS`.
+
+    Its ``--help`` is the config field's description, the default (the config's value, with the built-in
+    default in parentheses, or the ``default`` sentence given), then the option's own ``note``. ``parse``
+    turns what typer read into the config's value (a :class:`PrcliError` of one line if it cannot).
+    """
+
+    flag: str
+    key: str
+    type: type
+    note: str = ""
+    default: str | None = None
+    parse: Callable[[Any], Any] | None = None
+
+    @property
+    def param(self) -> str:
+        """The function parameter typer fills: the field's Python name (``lam`` for ``lambda``)."""
+        return _field(self.key)[0]
+
+    @property
+    def help(self) -> str:
+        description, builtin = _field(self.key)[1]
+        description = description if description.endswith(".") else description + "."
+        default = self.default or f"Default: the config's ({_shown(builtin)})."
+        return " ".join(part for part in (description, default, self.note) if part)
+
+    def parameter(self) -> inspect.Parameter:
+        annotation = Annotated[self.type | None, typer.Option(self.flag, help=self.help)]  # type: ignore[name-defined]
+        return inspect.Parameter(self.param, inspect.Parameter.KEYWORD_ONLY, default=None, annotation=annotation)
+
+
+#: ``prcli train``'s options that set config keys: option, dotted config key, type (and its own words)
+CONFIG_FLAGS = (
+    ConfigFlag(
+        "--env", "env", str, note=f"Any of: {GAME_SPELLINGS}.",
+        default=f"Default: the config's env; with no --config either, {DEFAULT_ENV} (the flagship kitchen) and its "
+        "shipped config.",
+    ),
+    ConfigFlag("--method", "method", str),
+    ConfigFlag("--lambda", "lambda", float),
+    ConfigFlag("--seed", "seed", int),
+    ConfigFlag(
+        "--steps", "total_steps", int,
+        note="The budget is rounded up to whole iterations (agent_phase_steps each, said when it happens); a budget other than the "
+        "config's gets its own run directory (__steps<N>). The first line says roughly how long a kitchen run takes; "
+        "1,536-20,000 is plenty on the small games.",
+    ),
+    ConfigFlag("--no-adversary", "ablation.no_adversary", bool, note="An ablation."),
+    ConfigFlag("--no-adversary-norm", "ablation.no_adversary_norm", bool, note="An ablation."),
+    ConfigFlag("--no-value-function", "ablation.no_value_function", bool, note="An ablation."),
+    ConfigFlag("--adversary-action", "ablation.fixed_adversary_action", str, note="An ablation, e.g. INTERACT."),
+    ConfigFlag("--power-estimator", "power_estimator", str),
+    ConfigFlag("--init-policies", "init_policies", str),
+    ConfigFlag("--task-floor", "task_floor", str, note="With it, --lambda is refused.", parse=_floor_value),
+    ConfigFlag("--task-reference", "task_reference", str),
+)  # fmt: skip
+#: the config keys ``prcli train``'s options set, by the option's name (errors in them name the option)
+OPTION_KEYS = {f.flag: f.key for f in CONFIG_FLAGS}
+
+
+def with_config_flags(fn: Callable[..., None]) -> Callable[..., None]:
+    """Give ``fn`` one typer option per :data:`CONFIG_FLAGS` entry, before its own parameters.
+
+    ``fn``'s first parameter receives ``{option: value}`` of every config option (None: not given, else
+    parsed); typer sees the options' parameters followed by ``fn``'s other ones.
+    """
+    hints = get_type_hints(fn, include_extras=True)
+    own = list(inspect.signature(fn).parameters.values())[1:]
+    params = [f.parameter() for f in CONFIG_FLAGS] + [
+        p.replace(kind=inspect.Parameter.KEYWORD_ONLY, annotation=hints[p.name]) for p in own
+    ]
+
+    @wraps(fn)
+    def command(**kwargs: Any) -> None:
+        values = {}
+        for f in CONFIG_FLAGS:
+            value = kwargs.pop(f.param)
+            values[f.flag] = f.parse(value) if f.parse is not None and value is not None else value
+        fn(values, **kwargs)
+
+    del command.__wrapped__  # typer reads the signature below, not fn's
+    command.__signature__ = inspect.Signature(params, return_annotation=None)  # type: ignore[attr-defined]
+    command.__annotations__ = {p.name: p.annotation for p in params} | {"return": None}
+    return command
+
+
 @boundary
+@with_config_flags
 def train_cmd(
-    env: Annotated[
-        str | None,
-        typer.Option(
-            "--env",
-            help=f"The game: {GAME_SPELLINGS}. Default: the config's env; with no --config either, "
-            f"{DEFAULT_ENV} (the flagship kitchen) and its shipped config.",
-        ),
-    ] = None,
-    method: Annotated[
-        str | None, typer.Option("--method", help=f"{' | '.join(METHODS)}. Default: the config's (prim).")
-    ] = None,
-    lam: Annotated[
-        float | None,
-        typer.Option(
-            "--lambda", help="λ (PRIM weight; SBPR injection probability). Default: the config's (0.25 in the shipped configs)."
-        ),
-    ] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed for every RNG. Default: the config's (0).")] = None,
-    steps: Annotated[
-        int | None,
-        typer.Option(
-            "--steps",
-            help="Env steps per learning agent, rounded up to whole iterations (agent_phase_steps each, said when it "
-            "happens). Default: the config's total_steps (241,920 for the kitchen, whose first line says roughly how "
-            "long; 1,536-20,000 is plenty on the small games). A budget other than the config's gets its own run "
-            "directory (__steps<N>).",
-        ),
-    ] = None,
+    options: dict[str, Any],
     config: Annotated[Path | None, typer.Option("--config", help="YAML config in configs/ (CLI options override it).")] = None,
     out: Annotated[
         Path | None,
@@ -175,58 +250,12 @@ def train_cmd(
         ),
     ] = None,
     resume: Annotated[Path | None, typer.Option(help="Continue the interrupted run in this directory.")] = None,
-    no_adversary: Annotated[
-        bool | None, typer.Option("--no-adversary", help="Ablation: exhaustive search instead of a learned adversary.")
-    ] = None,
-    no_adversary_norm: Annotated[
-        bool | None, typer.Option("--no-adversary-norm", help="Ablation: adversary reward without V_i(s).")
-    ] = None,
-    no_value_function: Annotated[
-        bool | None, typer.Option("--no-value-function", help="Ablation (PRIM): rollouts instead of the critic.")
-    ] = None,
-    adversary_action: Annotated[
-        str | None, typer.Option("--adversary-action", help="Ablation: a fixed-action adversary (e.g. INTERACT).")
-    ] = None,
-    power_estimator: Annotated[
-        str | None,
-        typer.Option(
-            "--power-estimator",
-            help="PRIM: counterfactual (the paper: one counterfactual step, critic + learned adversary) | exact (the "
-            "ground-truth power of the current determinised policies; no adversary) | distilled (a power net trained on "
-            "exact labels of a fraction of the steps). Default: the config's (counterfactual).",
-        ),
-    ] = None,
-    init_policies: Annotated[
-        str | None,
-        typer.Option(
-            "--init-policies",
-            help="Start every learner from this run's policy of the same agent (actor and critic weights; a full or "
-            "exported run directory; {seed} becomes the seed). Optimizer and schedules start fresh. Default: the "
-            "config's (none: random weights).",
-        ),
-    ] = None,
-    task_floor: Annotated[
-        str | None,
-        typer.Option(
-            "--task-floor",
-            help="PRIM/SBPR: keep the team's task return at or above this share (0-1] of a reference and lower the "
-            "power as far as that allows; λ is then set every iteration (docs/methods.md, 'The task floor'), so --lambda "
-            "is refused with it. The reference is the task before lambda_ramp_start, or --task-reference.",
-        ),
-    ] = None,
-    task_reference: Annotated[
-        str | None,
-        typer.Option(
-            "--task-reference",
-            help="With --task-floor: the task return to keep a share of: a number, or a finished (e.g. baseline) run "
-            "directory whose eval.json task is used. Default: the team's own before the penalty starts.",
-        ),
-    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train agents (and their adversaries) with the task-only baseline, SBPR or PRIM.
 
-    With neither --env nor --config: the paper's flagship kitchen (close_pot_far_pot), its shipped config.
+    With neither --env nor --config: the paper's flagship kitchen (close_pot_far_pot), its shipped config. An
+    option not given takes the config's value; the built-in default is in parentheses.
 
     The first line says what runs, its budget and a rough time. Ctrl-C (or SIGTERM) stops it at any point; the
     last checkpoint is kept, and the message says how to continue (--resume).
@@ -236,11 +265,7 @@ def train_cmd(
 
     with sigterm_interrupts():
         if resume is not None:
-            given = [
-                env, method, lam, seed, steps, config, out, no_adversary, no_adversary_norm, no_value_function,
-                adversary_action, power_estimator, init_policies, task_floor, task_reference,
-            ]  # fmt: skip
-            if any(v is not None for v in given):
+            if any(v is not None for v in [*options.values(), config, out]):
                 raise PrcliError("--resume continues a run with its saved config; drop the other options")
             run_dir = resume
             try:
@@ -248,13 +273,6 @@ def train_cmd(
             except KeyboardInterrupt as e:
                 raise _interrupted(run_dir, e) from None
         else:
-            options = {
-                "--env": env, "--method": method, "--lambda": lam, "--seed": seed, "--steps": steps,
-                "--no-adversary": no_adversary, "--no-adversary-norm": no_adversary_norm,
-                "--no-value-function": no_value_function, "--adversary-action": adversary_action,
-                "--power-estimator": power_estimator, "--init-policies": init_policies,
-                "--task-floor": _floor_value(task_floor), "--task-reference": task_reference,
-            }  # fmt: skip
             cfg, config, run_dir = _new_run(options, config, out)
             try:
                 final = start_run(cfg, run_dir, progress=progress)
@@ -264,67 +282,28 @@ def train_cmd(
     console.print(f"run directory: {run_dir}", soft_wrap=True)
 
 
-def _floor_value(text: str | None) -> float | None:
-    """``--task-floor``'s number (one line if it is none, or outside (0, 1])."""
-    if text is None:
-        return None
-    try:
-        floor = float(text)
-    except ValueError:
-        raise PrcliError(f"--task-floor: {text!r} is not a number; give a share of the reference in (0, 1], e.g. 0.9") from None
-    if not 0 < floor <= 1:
-        raise PrcliError(f"--task-floor: {floor:g} is outside (0, 1]; give a share of the reference, e.g. 0.9")
-    return floor
-
-
 def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> tuple[TrainConfig, Path | None, Path]:
-    """The config and run directory of a new ``prcli train`` run, announced (after the checks: nothing is written)."""
-    from prcli.configs import merge_mappings
-    from prcli.errors import plural, unknown_choice
-    from prcli.games import load_game
-    from prcli.train.config import default_config_for, load_config
-    from prcli.train.kitchen_defaults import describe_source, kitchen_defaults
-    from prcli.train.rundir import train_run_name
+    """The config and run directory of a new ``prcli train`` run, announced (after the checks: nothing is written).
+
+    ``options``: ``{option: value}`` (None: not given); the config is :func:`~prcli.train.resolve.resolve_run_config`'s.
+    """
+    from prcli.errors import plural
+    from prcli.train.kitchen_defaults import describe_source
     from prcli.train.runs import refuse_existing_run
 
-    method, env = options["--method"], options["--env"]
-    if method is not None and method not in METHODS:
-        raise unknown_choice("method", method, METHODS)
-    flagship = env is None and config is None
-    if config is None and (default := default_config_for(env or DEFAULT_ENV)) is not None:
-        config = default  # the game's own base config, e.g. configs/close_pot_far_pot.yaml
-    kitchen = kitchen_defaults(env) if config is None and env is not None else None  # a kitchen without a config
-    given = {flag: value for flag, value in options.items() if value is not None}
-    flags = {OPTION_KEYS[flag]: flag for flag in given}  # a bad value the user gave is blamed on the option
-    if flagship:
-        given["--env"] = DEFAULT_ENV
-    overrides = config_overrides(**{OPTION_KEYS[flag]: value for flag, value in given.items()})
-    overrides = merge_mappings(kitchen or {}, overrides)  # the kitchen set-up under the options given
-    floor_lambda = PrcliError(
-        "--lambda with a task floor: the floor sets λ during training; drop --lambda (or the floor, for a fixed λ)"
-    )
-    if "--task-floor" in given and "--lambda" in given:
-        raise floor_lambda
-    cfg = load_config(config, overrides, flags=flags)
-    if cfg.task_floor is not None and "--lambda" in given:  # a floor from the config file
-        raise floor_lambda
-    game = load_game(cfg.env)  # fail on an unknown game before creating anything
-    if problems := cfg.problems_with(game):  # what the config asks of the game that it lacks
-        raise PrcliError(f"{config or cfg.env}: " + "; ".join(problems))
+    given = {OPTION_KEYS[flag]: value for flag, value in options.items() if value is not None}
+    flags = {OPTION_KEYS[flag]: flag for flag, value in options.items() if value is not None}
+    env, steps = given.pop("env", None), given.pop("total_steps", None)
+    run = resolve_run_config(env, config, steps=steps, overrides=config_overrides(**given), flags=flags)
+    cfg, config, game = run.config, run.path, run.game
     actual = actual_steps(cfg)
-    steps_tag = None
-    if "--steps" in given:  # a budget other than the config's is another job: its own directory
-        without = config_overrides(**{OPTION_KEYS[f]: v for f, v in given.items() if f != "--steps"})
-        without = merge_mappings(kitchen or {}, without)
-        if actual != actual_steps(load_config(config, without, flags=flags)):
-            steps_tag = actual
-    run_dir = out if out is not None else Path("results/runs") / train_run_name(cfg, config, steps=steps_tag)
+    run_dir = out if out is not None else Path("results/runs") / run.name
     refuse_existing_run(run_dir)  # before the announcement: a refused run announces nothing
     source = f"config {config}" if config is not None else "built-in defaults (no configs/<game>.yaml)"
-    if kitchen is not None:
+    if run.kitchen:
         source = describe_source(cfg.env, game.horizon)
     what = f"{cfg.env} {cfg.method} λ={cfg.lam:g} seed {cfg.seed}"
-    if flagship:
+    if run.flagship:
         what = f"no --env or --config: the paper's flagship kitchen, {what}"
     console.print(
         f"training {what} with {source}: {actual:,} env steps per agent ({plural(cfg.iterations, 'iteration')})"
@@ -345,7 +324,6 @@ def _new_run(options: dict[str, Any], config: Path | None, out: Path | None) -> 
             soft_wrap=True,
         )
     return cfg, config, run_dir
-
 
 
 @boundary

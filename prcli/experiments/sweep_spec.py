@@ -16,6 +16,9 @@ A sweep file (YAML, every key checked; all problems reported at once as ``dotted
         method: prim
         ablation: {no_adversary_norm: true}   # any other TrainConfig key is a per-row override
 
+A run's config is the layers of :mod:`prcli.train.resolve` over the base (no shipped default, no kitchen
+set-up: the base is explicit): base, ``overrides``, the row's keys, then the grid's method, λ and seed.
+
 Each (row, seed) is one run directory ``<runs_dir>/<row>__lam<λ>__seed<s>``. A table row compares seeds
 at one λ, so a row with several λ values is an error.
 """
@@ -30,11 +33,12 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from prcli.configs import find_config, merge_mappings
+from prcli.configs import find_config
 from prcli.errors import PrcliError
 from prcli.io import REPO_ROOT, read_yaml_mapping
 from prcli.train.config import TrainConfig, load_config
 from prcli.train.methods import METHODS, MethodName
+from prcli.train.resolve import layered
 
 REPO = REPO_ROOT
 ROW_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -262,12 +266,12 @@ def _build_rows(
         problems += bad + lam_problems
         if bad or lam is None:
             continue
-        data = merge_mappings(merge_mappings(base_data, spec.overrides), extra)
+        data = layered(base_data, spec.overrides, extra)
         info = RowInfo(name, row.display or name, row.method, lam, tuple(row.seeds if row.seeds is not None else spec.seeds))
         rows.append(info)
         for seed in info.seeds:
             try:
-                cfg = TrainConfig.model_validate(merge_mappings(data, {"method": row.method, "lambda": lam, "seed": seed}))
+                cfg = TrainConfig.model_validate(layered(data, {"method": row.method, "lambda": lam, "seed": seed}))
             except ValidationError as e:
                 problems += _errors(e, f"rows.{name}")
                 break
@@ -330,7 +334,7 @@ def load_sweep(
         load_config(base_path)  # the base file's own problems, reported with its path
         base_data = read_yaml_mapping(base_path, "base config")
     try:
-        TrainConfig.model_validate(merge_mappings(base_data, spec.overrides))
+        TrainConfig.model_validate(layered(base_data, spec.overrides))
         shared_ok = True
     except ValidationError as e:
         problems += _errors(e, "overrides")
