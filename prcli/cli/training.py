@@ -193,9 +193,9 @@ CONFIG_FLAGS = (
     ConfigFlag("--seed", "seed", int),
     ConfigFlag(
         "--steps", "total_steps", int,
-        note="The budget is rounded up to whole iterations (agent_phase_steps each, said when it happens); a budget other than the "
-        "config's gets its own run directory (__steps<N>). The first line says roughly how long a kitchen run takes; "
-        "1,536-20,000 is plenty on the small games.",
+        note="The budget is rounded up to whole iterations (agent_phase_steps each, said when it happens); a "
+        "budget other than the config's gets its own run directory (__steps<N>). The first line says roughly how "
+        "long a kitchen run takes; 1,536-20,000 is plenty on the small games.",
     ),
     ConfigFlag("--no-adversary", "ablation.no_adversary", bool, note="An ablation."),
     ConfigFlag("--no-adversary-norm", "ablation.no_adversary_norm", bool, note="An ablation."),
