@@ -135,7 +135,7 @@ def _shown(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def _field(key: str) -> tuple[str, Any]:
+def _field(key: str) -> tuple[str, str, Any]:
     """The TrainConfig field behind a dotted config key: its Python name, description and built-in default."""
     from prcli.train.config import TrainConfig
 
@@ -145,7 +145,7 @@ def _field(key: str) -> tuple[str, Any]:
         node = getattr(node, part)
     fields = type(node).model_fields
     name = next(n for n, f in fields.items() if leaf in (n, f.alias))
-    return name, (fields[name].description or "", getattr(node, name))
+    return name, fields[name].description or "", getattr(node, name)
 
 
 @dataclass(frozen=True)
@@ -171,7 +171,7 @@ class ConfigFlag:
 
     @property
     def help(self) -> str:
-        description, builtin = _field(self.key)[1]
+        _, description, builtin = _field(self.key)
         description = description if description.endswith(".") else description + "."
         default = self.default or f"Default: the config's ({_shown(builtin)})."
         return " ".join(part for part in (description, default, self.note) if part)
