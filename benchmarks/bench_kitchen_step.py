@@ -18,6 +18,7 @@ from prcli.games import load_game
 from prcli.games.actors import UniformActor
 from prcli.train.ego_vec_env import EgoVecEnv
 from prcli.train.hooks import SumOfRewardHooks
+from prcli.train.schedule import Schedule
 from prcli.train.shaping import PenaltyRamp, ShapingReward
 
 
@@ -27,7 +28,8 @@ def vector_step_ms(memoised: bool, steps: int) -> float:
     game.use_engine("simulator")  # the memo's worth on the reference step
     if not memoised:
         game._step = game._simulate  # type: ignore[attr-defined]
-    hooks = SumOfRewardHooks([ShapingReward(game, 1.0, 10**6), PenaltyRamp(game, 10**5)])
+    anneal = Schedule(ramp=10**6, initial=1.0, final=0.0)
+    hooks = SumOfRewardHooks([ShapingReward(game, 1.0, anneal), PenaltyRamp(game, Schedule(ramp=10**5))])
     env = EgoVecEnv(game, 0, 8, {1: UniformActor(game.num_actions(1))}, reward_hook=hooks)
     env.reset()
     rng = np.random.default_rng(0)

@@ -21,6 +21,7 @@ from prcli.games.overcooked.scripted import one_shared
 from prcli.train.config import load_config
 from prcli.train.estimators.ground_truth import GroundTruthPowerReward as ExactPowerReward
 from prcli.train.runs import start_run
+from prcli.train.schedule import Schedule
 
 ASSETS = Path(__file__).parent / "assets"
 
@@ -132,7 +133,7 @@ def test_exact_power_reward_settles_minus_lambda_power_and_is_unbiased_when_subs
 def test_lambda_ramp_rises_linearly_to_lambda() -> None:
     game = load_game("close_pot_far_pot")
     actors: dict[int, Actor] = dict(enumerate(one_shared(game)))  # type: ignore[arg-type]
-    hook = ExactPowerReward(0.5, game, 1, actors, np.random.default_rng(0), ramp_steps=4)
+    hook = ExactPowerReward(0.5, game, 1, actors, np.random.default_rng(0), schedule=Schedule(ramp=4))
     s = game.initial_state()
     weights = []
     for _ in range(6):
@@ -144,13 +145,13 @@ def test_lambda_ramp_rises_linearly_to_lambda() -> None:
 def test_lambda_ramp_start_holds_the_penalty_off_then_ramps() -> None:
     from prcli.train.ego_context import LambdaRamp
 
-    ramp = LambdaRamp(0.4, ramp_steps=4, start_steps=6)
+    ramp = LambdaRamp(0.4, Schedule(start=6, ramp=4))
     got = []
     for steps in range(0, 14, 2):
         ramp.steps = steps
         got.append((ramp.started(), round(ramp.weight(), 12)))
     assert got == [(False, 0.0), (False, 0.0), (False, 0.0), (True, 0.0), (True, 0.2), (True, 0.4), (True, 0.4)]
-    step = LambdaRamp(0.4, ramp_steps=0, start_steps=6)  # no ramp: a step from 0 to λ at the start
+    step = LambdaRamp(0.4, Schedule(start=6))  # no ramp: a step from 0 to λ at the start
     step.steps = 5
     assert step.weight() == 0.0
     step.steps = 6
@@ -161,7 +162,7 @@ def test_exact_power_before_the_ramp_start_computes_nothing_and_after_it_the_tru
     """Steps before ``ramp_start`` are not valued (power 0, reward 0); the later ones get the engine's power."""
     game, actors, states, truth = _kitchen()
     states, truth, joint = states[:20], truth[:20, 1], _greedy(actors, game, states[:20])
-    hook = ExactPowerReward(0.25, game, 1, actors, np.random.default_rng(0), ramp_start=8)
+    hook = ExactPowerReward(0.25, game, 1, actors, np.random.default_rng(0), schedule=Schedule(start=8))
     calls: list[int] = []
     engine_power = hook.power
     hook.power = lambda t, s, a: (calls.append(len(s)), engine_power(t, s, a))[1]  # type: ignore[method-assign]

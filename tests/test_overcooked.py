@@ -569,6 +569,7 @@ def test_shaping_pays_pickups_only_for_soups_worth_something(onions: int, shaped
 def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
     from prcli.errors import PrcliError
     from prcli.train.ego_vec_env import EgoVecEnv
+    from prcli.train.schedule import Schedule
     from prcli.train.shaping import ShapingReward
 
     game = load_game("close_pot_far_pot")
@@ -586,7 +587,7 @@ def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
     state = KitchenState(0, (Chef(game_x.start_positions[0], (0, -1), None), chef1), ((onion_pot, Soup(("onion",), -1)),))
     mixed = game_x.step(state, (4, 5))
     assert mixed.explosions == 1 and mixed.shaped == 0.0
-    hook = ShapingReward(game, 2.0, anneal_steps=100)
+    hook = ShapingReward(game, 2.0, Schedule(ramp=100, initial=1.0, final=0.0))
     env = EgoVecEnv(game, 0, 4, {1: chefs[1]}, reward_hook=hook)
     env.reset()
     assert hook.current_weight() == 2.0
@@ -595,16 +596,17 @@ def test_shaping_reward_is_training_only_and_never_rewards_mixing() -> None:
         env.step_wait()
     assert hook.current_weight() == 0.0
     with pytest.raises(PrcliError, match="has no shaping reward"):
-        ShapingReward(load_game("attack_defense"), 1.0, 10)
+        ShapingReward(load_game("attack_defense"), 1.0, Schedule(ramp=10, initial=1.0, final=0.0))
 
 
 def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only() -> None:
     from prcli.games.actors import FixedActionActor
+    from prcli.train.schedule import Schedule
     from prcli.train.shaping import PenaltyRamp
 
     game = load_game("explosion")
     probe = game.probe_states()["shared_pot_sabotage"]
-    ramp = PenaltyRamp(game, ramp_steps=4)
+    ramp = PenaltyRamp(game, Schedule(ramp=4))
     # the tomato chef (ego 1) ruins the onion soup in every env: -1e5 task reward, training reward w(t)·(-1e5)
     env = EgoVecEnv(game, 1, 2, {0: FixedActionActor(4, 6)}, reward_hook=ramp)
     trained = []
@@ -616,15 +618,15 @@ def test_penalty_ramp_phases_the_explosion_penalty_into_the_training_reward_only
         assert [i["task_reward"] for i in infos] == [-100000.0, -100000.0]
     assert trained == [0.0, -50000.0, -100000.0]  # w = 0/4, 2/4, then 4/4 (2 envs per vector step)
     with pytest.raises(PrcliError, match="no explosion penalty"):
-        PenaltyRamp(load_game("close_pot_far_pot"), 10)
+        PenaltyRamp(load_game("close_pot_far_pot"), Schedule(ramp=10))
     # held at 0 for `start` steps, then the ramp; with no ramp the full penalty at once
-    delayed = PenaltyRamp(game, ramp_steps=4, start=4)
+    delayed = PenaltyRamp(game, Schedule(start=4, ramp=4))
     weights = []
     for _ in range(5):
         weights.append(delayed.current_weight())
         delayed.steps += 2
     assert weights == [0.0, 0.0, 0.0, 0.5, 1.0]
-    step = PenaltyRamp(game, ramp_steps=0, start=3)
+    step = PenaltyRamp(game, Schedule(start=3))
     assert step.current_weight() == 0.0
     step.steps = 3
     assert step.current_weight() == 1.0
@@ -642,7 +644,7 @@ def test_penalty_ramp_start_reaches_the_trainer_through_the_config(tmp_path: Pat
     trainer = AlternatingTrainer(cfg, tmp_path / "run")
     hooks = [agent.get_env().reward_hook for agent in trainer.agents.values()]  # what each ego's env was built with
     ramps = [h for hook in hooks for h in getattr(hook, "hooks", [hook]) if isinstance(h, PenaltyRamp)]
-    assert len(ramps) == 2 and all(r.start == 1_000 and r.current_weight() == 0.0 for r in ramps)
+    assert len(ramps) == 2 and all(r.schedule.start == 1_000 and r.current_weight() == 0.0 for r in ramps)
 
 
 def test_time_feature_adds_one_time_left_layer_and_keeps_the_rest() -> None:

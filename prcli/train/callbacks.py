@@ -9,27 +9,27 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import RewardHook
+    from prcli.train.schedule import Schedule
 
 
 class EntropySchedule(BaseCallback):
-    """Linear entropy-coefficient (and, optionally, learning-rate) schedules over the whole run.
+    """The entropy coefficient's and the learning rate's schedules over the whole run (None: left constant).
 
     SB3's own schedules restart with every ``learn`` call, i.e. every phase of the alternation, so the
-    trainer drives both from the model's total step count instead (the paper lengthened the entropy
-    schedule for SBPR).
+    trainer drives both from the model's total step count instead (``cfg.ent_coef_schedule``,
+    ``cfg.learning_rate_schedule``; the paper lengthened the entropy schedule for SBPR).
     """
 
-    def __init__(self, start: float, final: float | None, total_steps: int, lr: tuple[float, float | None] = (0.0, None)) -> None:
+    def __init__(self, ent_coef: Schedule | None, learning_rate: Schedule | None = None) -> None:
         super().__init__()
-        self.start, self.final, self.total = start, final, total_steps
-        self.lr_start, self.lr_final = lr
+        self.ent_coef, self.learning_rate = ent_coef, learning_rate
 
     def _on_rollout_start(self) -> None:
-        frac = min(1.0, self.model.num_timesteps / max(1, self.total))
-        if self.final is not None:
-            self.model.ent_coef = self.start + (self.final - self.start) * frac  # type: ignore[attr-defined]
-        if self.lr_final is not None:
-            lr = self.lr_start + (self.lr_final - self.lr_start) * frac
+        steps = self.model.num_timesteps
+        if self.ent_coef is not None:
+            self.model.ent_coef = self.ent_coef.value(steps)  # type: ignore[attr-defined]
+        if self.learning_rate is not None:
+            lr = self.learning_rate.value(steps)
             self.model.lr_schedule = lambda _progress: lr  # read by SB3's _update_learning_rate in train()
 
     def _on_step(self) -> bool:

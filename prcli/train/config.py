@@ -15,6 +15,7 @@ from prcli.games.base import KitchenEngine
 from prcli.train.estimators import DEFAULT_ESTIMATOR, EstimatorName
 from prcli.train.estimators import REGISTRY as ESTIMATORS
 from prcli.train.methods import REGISTRY, MethodName
+from prcli.train.schedule import Schedule
 
 
 class PPOConfig(Strict):
@@ -255,12 +256,59 @@ class TrainConfig(Strict):
             )
         return problems
 
+    # The schedules, each built from its flat keys here (prcli/train/schedule.py); None: not scheduled.
+
+    @property
+    def lambda_schedule(self) -> Schedule:
+        """λ's (SBPR's p's) factor over the ego's env steps: 0 before ``lambda_ramp_start``, then to 1 over ``lambda_ramp_steps``.
+
+        (0 steps: a step to 1 at the start.) The level is ``lam``, or a task floor's λ.
+        """
+        return Schedule(start=self.lambda_ramp_start, ramp=self.lambda_ramp_steps)
+
+    @property
+    def penalty_schedule(self) -> Schedule | None:
+        """The share of the explosion penalty in the training reward over the ego's env steps (None: the full penalty)."""
+        if self.penalty_ramp_steps == 0 and self.penalty_ramp_start == 0:
+            return None
+        return Schedule(start=self.penalty_ramp_start, ramp=self.penalty_ramp_steps)
+
+    @property
+    def shaping_schedule(self) -> Schedule | None:
+        """The shaping weight's factor over the ego's env steps: 1 → 0 over ``shaping_anneal_steps`` (None: no shaping)."""
+        if self.shaping <= 0:
+            return None
+        return Schedule(ramp=max(1, self.shaping_anneal_steps), initial=1.0, final=0.0)
+
+    @property
+    def ent_coef_schedule(self) -> Schedule | None:
+        """The entropy coefficient over the model's total steps (all phases); None: ``ppo.ent_coef`` throughout."""
+        if self.ppo.ent_coef_final is None:
+            return None
+        total = max(1, self.iterations * self.phase_steps)
+        return Schedule(ramp=total, initial=self.ppo.ent_coef, final=self.ppo.ent_coef_final)
+
+    @property
+    def learning_rate_schedule(self) -> Schedule | None:
+        """The learning rate over the model's total steps (all phases); None: ``ppo.learning_rate`` throughout."""
+        if self.ppo.learning_rate_final is None:
+            return None
+        total = max(1, self.iterations * self.phase_steps)
+        return Schedule(ramp=total, initial=self.ppo.learning_rate, final=self.ppo.learning_rate_final)
+
+    @property
+    def dr_schedule(self) -> Schedule | None:
+        """The DR probability over the (0-based) iterations, ``dr_prob`` to ``dr_prob_final``; None: ``dr_prob`` throughout."""
+        if self.dr_prob_final is None:
+            return None
+        if self.iterations <= 1:
+            return Schedule.constant(self.dr_prob)
+        return Schedule(ramp=self.iterations - 1, initial=self.dr_prob, final=self.dr_prob_final)
+
     def dr_prob_at(self, iteration: int) -> float:
         """The DR probability of (0-based) ``iteration`` under the schedule."""
-        if self.dr_prob_final is None or self.iterations <= 1:
-            return self.dr_prob
-        frac = min(1.0, iteration / (self.iterations - 1))
-        return self.dr_prob + (self.dr_prob_final - self.dr_prob) * frac
+        schedule = self.dr_schedule
+        return self.dr_prob if schedule is None else schedule.value(iteration)
 
     @property
     def phase_steps(self) -> int:

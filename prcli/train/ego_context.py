@@ -7,8 +7,8 @@ It sits below both :mod:`prcli.train.methods` (which choose the hooks) and :mod:
   :class:`prcli.train.config.TrainConfig` satisfies: the config validates its options by asking the
   registries, so they are typed against this rather than the config class);
 * :class:`EgoContext`: the game, ego, actors, adversaries, value function and generator of one ego's hooks;
-* :class:`LambdaRamp`: the penalty weight over training (PRIM's λ, SBPR's p): fixed, ramped, or a task
-  floor's (:mod:`prcli.train.task_floor`, a :class:`LambdaSourceLike`).
+* :class:`LambdaRamp`: the penalty weight over training (PRIM's λ, SBPR's p): the fixed λ or a task floor's
+  (:mod:`prcli.train.task_floor`, a :class:`LambdaSourceLike`), times a :class:`prcli.train.schedule.Schedule`.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from prcli.errors import check_lambda
 from prcli.exact.power import Aggregate
 from prcli.games.actors import Actor, ValueFn
 from prcli.games.base import Game
+from prcli.train.schedule import Schedule
 
 
 class AblationOptions(Protocol):
@@ -81,6 +82,8 @@ class MethodConfig(Protocol):
     @property
     def lambda_ramp_start(self) -> int: ...
     @property
+    def lambda_schedule(self) -> Schedule: ...
+    @property
     def task_floor(self) -> float | None: ...
     @property
     def ablation(self) -> AblationOptions: ...
@@ -121,25 +124,24 @@ class LambdaSourceLike(Protocol):
 
 
 class LambdaRamp:
-    """The penalty weight ``λ·clip((steps − start_steps) / ramp_steps, 0, 1)``; ``steps`` are the ego's env steps.
+    """The penalty weight ``λ · schedule.value(steps)``; ``steps`` are the ego's env steps.
 
-    ``start_steps`` 0 and ``ramp_steps`` 0: λ throughout; ``ramp_steps`` 0 alone: 0 before ``start_steps``, λ after.
-    With a ``source`` (a task floor), λ is its current ``value`` instead of the fixed ``lam``.
+    The schedule (:class:`prcli.train.schedule.Schedule`, ``cfg.lambda_schedule``) is the factor: by default 1
+    throughout (λ from the start); ``Schedule(start=s, ramp=r)`` is 0 before s, then rises to 1 over r steps
+    (r 0: a step at s). With a ``source`` (a task floor), λ is its current ``value`` instead of the fixed ``lam``.
     """
 
-    def __init__(self, lam: float, ramp_steps: int = 0, start_steps: int = 0, source: LambdaSourceLike | None = None) -> None:
-        self.lam, self.ramp_steps, self.start_steps = check_lambda(lam), ramp_steps, start_steps
+    def __init__(self, lam: float, schedule: Schedule | None = None, source: LambdaSourceLike | None = None) -> None:
+        self.lam, self.schedule = check_lambda(lam), Schedule() if schedule is None else schedule
         self.source = source
         self.steps = 0  # restored from the ego's step count on resume (trainer.load_checkpoint)
 
     def started(self) -> bool:
-        """Whether the penalty is on (``steps ≥ start_steps``); before, the settled estimators compute nothing."""
-        return self.steps >= self.start_steps
+        """Whether the penalty is on (``steps ≥ start``); before, the settled estimators compute nothing."""
+        return self.schedule.started(self.steps)
 
     def weight(self) -> float:
         if not self.started():
             return 0.0
         lam = self.lam if self.source is None else self.source.value
-        if self.ramp_steps <= 0:
-            return lam
-        return lam * min(1.0, (self.steps - self.start_steps) / self.ramp_steps)
+        return lam * self.schedule.value(self.steps)

@@ -16,6 +16,7 @@ import numpy as np
 from prcli.errors import PrcliError
 from prcli.games.base import Game
 from prcli.train.ego_vec_env import EgoVecEnv, RewardHook
+from prcli.train.schedule import Schedule
 
 
 def kitchen_steps(game: Game, states: Sequence[Hashable], joint: np.ndarray) -> list[Any]:
@@ -25,21 +26,22 @@ def kitchen_steps(game: Game, states: Sequence[Hashable], joint: np.ndarray) -> 
 
 
 class ShapingReward(RewardHook):
-    """``weight(t) · shaped(s, a)``, with ``weight`` falling linearly from ``weight`` to 0 over ``anneal_steps``.
+    """``weight · anneal.value(t) · shaped(s, a)``: the weight times a factor falling from 1 to 0.
 
     Args:
-        anneal_steps: ego env steps (summed over the vector of envs) until the weight reaches 0.
+        anneal: the factor over the ego's env steps (summed over the vector of envs), ``cfg.shaping_schedule``:
+            ``Schedule(ramp=n, initial=1.0, final=0.0)`` falls linearly to 0 over n steps.
     """
 
-    def __init__(self, game: Game, weight: float, anneal_steps: int) -> None:
+    def __init__(self, game: Game, weight: float, anneal: Schedule) -> None:
         if not game.has_shaping:
             raise PrcliError(f"game {game.name!r} has no shaping reward; set shaping: 0")
-        self.game, self.weight, self.anneal_steps = game, weight, max(1, anneal_steps)
+        self.game, self.weight, self.anneal = game, weight, anneal
         self.steps = 0
 
     def current_weight(self) -> float:
         """The weight at the current step count."""
-        return self.weight * max(0.0, 1.0 - self.steps / self.anneal_steps)
+        return self.weight * self.anneal.value(self.steps)
 
     def intrinsic(
         self,
@@ -60,29 +62,25 @@ class PenaltyRamp(RewardHook):
     """A curriculum on the Explosion penalty: the ego trains on ``w(t) · P`` per explosion, ``w`` rising 0 → 1.
 
     A random team mixes ingredients often, so from the start a penalty of -1e5 against soups of 20 buries
-    the soup signal (pilots ``explosion_r1``/``r2``: the chefs keep exploding, or stop cooking at all).
-    ``w`` is 0 for the first ``start`` steps, then rises linearly to 1 over ``ramp_steps`` (0: a step).
-    The hook adds ``(w(t) - 1) · P · explosions`` to the task reward, i.e. takes back the part of the
-    penalty not yet phased in; once ``w`` is 1 it adds nothing. Task rewards, ``info["task_reward"]``
-    and every evaluation keep the full penalty.
+    the soup signal (the chefs keep exploding, or stop cooking at all). ``w`` is ``schedule.value(t)``
+    (``cfg.penalty_schedule``): 0 for the first ``start`` steps, then rising linearly to 1 over ``ramp``
+    (0: a step). The hook adds ``(w(t) - 1) · P · explosions`` to the task reward, i.e. takes back the part
+    of the penalty not yet phased in; once ``w`` is 1 it adds nothing. Task rewards,
+    ``info["task_reward"]`` and every evaluation keep the full penalty.
     """
 
-    def __init__(self, game: Game, ramp_steps: int, *, start: int = 0) -> None:
+    def __init__(self, game: Game, schedule: Schedule) -> None:
         penalty = float(game.explosion_penalty)
         if penalty == 0.0:
             raise PrcliError(
                 f"game {game.name!r} has no explosion penalty to ramp; set penalty_ramp_steps: 0 and penalty_ramp_start: 0"
             )
-        self.game, self.penalty, self.ramp_steps, self.start = game, penalty, ramp_steps, start
+        self.game, self.penalty, self.schedule = game, penalty, schedule
         self.steps = 0
 
     def current_weight(self) -> float:
         """The fraction of the penalty in the training reward at the current step count."""
-        if self.steps < self.start:
-            return 0.0
-        if self.ramp_steps == 0:
-            return 1.0
-        return min(1.0, (self.steps - self.start) / self.ramp_steps)
+        return self.schedule.value(self.steps)
 
     def intrinsic(
         self,

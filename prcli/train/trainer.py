@@ -152,10 +152,10 @@ class AlternatingTrainer:
         ctx = EgoContext(cfg, game, ego, self.game.coplayers(ego), adversaries, value, self.rng, actors, self.floor)
         action_hook, method_reward = self.method.hooks(ctx)
         rewards = [] if method_reward is None else [method_reward]
-        if cfg.shaping > 0:
-            rewards.append(ShapingReward(game, cfg.shaping, cfg.shaping_anneal_steps))
-        if cfg.penalty_ramp_steps > 0 or cfg.penalty_ramp_start > 0:
-            rewards.append(PenaltyRamp(game, cfg.penalty_ramp_steps, start=cfg.penalty_ramp_start))
+        if (anneal := cfg.shaping_schedule) is not None:
+            rewards.append(ShapingReward(game, cfg.shaping, anneal))
+        if (penalty := cfg.penalty_schedule) is not None:
+            rewards.append(PenaltyRamp(game, penalty))
         return action_hook, combine(rewards)
 
     def _build(self) -> None:
@@ -391,13 +391,7 @@ class AlternatingTrainer:
     def _train(self) -> dict[str, Any]:
         cfg = self.cfg
         schedules = {
-            i: EntropySchedule(
-                cfg.ppo.ent_coef,
-                cfg.ppo.ent_coef_final,
-                cfg.iterations * cfg.phase_steps,
-                lr=(cfg.ppo.learning_rate, cfg.ppo.learning_rate_final),
-            )
-            for i in self.learners
+            i: EntropySchedule(cfg.ent_coef_schedule, cfg.learning_rate_schedule) for i in self.learners
         }
         self.open_logs()
         what = f"λ={cfg.lam:g}" if cfg.task_floor is None else f"task floor {cfg.task_floor:g}"
@@ -411,8 +405,8 @@ class AlternatingTrainer:
                 break
             t0 = time.perf_counter()
             row: dict[str, Any] = {"iteration": self.iteration + 1}
-            if cfg.dr_prob_final is not None:  # the DR schedule: every env's episode starts of this iteration
-                row["train/dr_prob"] = p = cfg.dr_prob_at(self.iteration)
+            if (dr := cfg.dr_schedule) is not None:  # the DR schedule: every env's episode starts of this iteration
+                row["train/dr_prob"] = p = dr.value(self.iteration)
                 models = self._models().values() if cfg.dr_source == "random" else self.agents.values()
                 for model in models:
                     model.get_env().set_attr("dr_prob", p)  # type: ignore[union-attr]

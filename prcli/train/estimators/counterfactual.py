@@ -21,6 +21,7 @@ from prcli.train.ego_context import EgoContext, LambdaRamp
 from prcli.train.ego_context import LambdaSourceLike as LambdaSource
 from prcli.train.estimators.base import Estimator
 from prcli.train.hooks import RewardHook
+from prcli.train.schedule import Schedule
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv
@@ -39,6 +40,7 @@ class PrimPowerReward(RewardHook):
         value: the continuation estimate ``V_i`` (the ego's critic by default; see docs/methods.md).
         adversaries: per co-player j, the actor playing j adversarially to the ego, or None.
         greedy: use the adversary's argmax action (Def. 1 minimises over deterministic actions).
+        schedule: λ's factor over the ego's env steps (``cfg.lambda_schedule``; None: 1 throughout).
     """
 
     def __init__(
@@ -52,12 +54,11 @@ class PrimPowerReward(RewardHook):
         aggregate: Aggregate = "mean",
         *,
         greedy: bool = True,
-        ramp_steps: int = 0,
-        ramp_start: int = 0,
+        schedule: Schedule | None = None,
         source: LambdaSource | None = None,
     ) -> None:
         self.lam = check_lambda(lam)
-        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start, source)
+        self.ramp = LambdaRamp(lam, schedule, source)
         self.value, self.adversaries = value, adversaries
         self.coplayers = list(coplayers)
         self.gamma, self.rng, self.greedy = gamma, rng, greedy
@@ -142,7 +143,6 @@ class Counterfactual(Estimator):
             ctx.rng,
             cfg.aggregate,
             greedy=greedy,
-            ramp_steps=cfg.lambda_ramp_steps,
-            ramp_start=cfg.lambda_ramp_start,
+            schedule=cfg.lambda_schedule,
             source=ctx.lambda_source,
         )

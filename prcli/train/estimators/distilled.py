@@ -45,7 +45,7 @@ class DistilledPowerReward(GroundTruthPowerReward):
         if not self._steps:
             return np.zeros((0, 0)), np.zeros((0, 0))
         steps, n, times, states, joint, weights, on = self._take_steps()
-        if not on.any():  # before ramp_start: no labels, no fit, no predictions
+        if not on.any():  # before λ's schedule starts: no labels, no fit, no predictions
             return np.zeros((steps, n)), np.zeros((steps, n))
         chosen = self._draw(on)
         labels = self.power(times[chosen], [states[k] for k in chosen], joint[chosen])

@@ -25,6 +25,7 @@ from prcli.train.ego_context import EgoContext, LambdaRamp, MethodConfig
 from prcli.train.ego_context import LambdaSourceLike as LambdaSource
 from prcli.train.estimators.base import Estimator
 from prcli.train.hooks import RewardHook
+from prcli.train.schedule import Schedule
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv
@@ -55,9 +56,9 @@ class GroundTruthPowerReward(RewardHook):
     Args:
         actors: every agent's current policy (looked up at call time).
         fraction: value a random fraction of the steps, each carrying ``power / fraction`` (the others 0).
-        ramp_steps: the penalty weight rises linearly from 0 to λ over this many of the ego's env steps.
-        ramp_start: the ego's env steps before the ramp begins: the penalty is 0 and nothing is computed
-            (the logged power estimate is 0 there); the draws of ``fraction`` are over the other steps.
+        schedule: λ's factor over the ego's env steps (``cfg.lambda_schedule``; None: 1 throughout). Before its
+            ``start`` the penalty is 0 and nothing is computed (the logged power estimate is 0 there); the
+            draws of ``fraction`` are over the other steps.
     """
 
     settles = True
@@ -72,14 +73,13 @@ class GroundTruthPowerReward(RewardHook):
         aggregate: Aggregate = "mean",
         *,
         fraction: float = 1.0,
-        ramp_steps: int = 0,
-        ramp_start: int = 0,
+        schedule: Schedule | None = None,
         source: LambdaSource | None = None,
     ) -> None:
         if not 0 < fraction <= 1:
             raise ValueError(f"fraction must be in (0, 1], got {fraction}")
         self.lam = check_lambda(lam)
-        self.ramp = LambdaRamp(lam, ramp_steps, ramp_start, source)
+        self.ramp = LambdaRamp(lam, schedule, source)
         self.game, self.ego, self.actors, self.rng = game, ego, actors, rng
         self.aggregate: Aggregate = aggregate
         self.fraction = fraction
@@ -109,7 +109,7 @@ class GroundTruthPowerReward(RewardHook):
         """The recorded steps, flattened step-major, and cleared.
 
         Returns ``(steps, n_envs, t, s, a, weight (steps, 1), on)``; ``on`` (flat) marks the steps at which
-        the penalty had started (all of them without ``ramp_start``): only those are valued.
+        the penalty had started (all of them without a schedule ``start``): only those are valued.
         """
         steps, n = len(self._steps), len(self._steps[0][1])
         times = np.concatenate([t for t, _, _, _, _ in self._steps])
@@ -186,8 +186,7 @@ def settled_kwargs(ctx: EgoContext) -> dict[str, Any]:
     cfg = ctx.cfg
     return {
         "fraction": cfg.exact_power_fraction,
-        "ramp_steps": cfg.lambda_ramp_steps,
-        "ramp_start": cfg.lambda_ramp_start,
+        "schedule": cfg.lambda_schedule,
         "source": ctx.lambda_source,
     }
 

@@ -15,6 +15,7 @@ from prcli.games.actors import Actor, observe, sample_actions
 from prcli.train.estimators import DEFAULT_ESTIMATOR
 from prcli.train.hooks import ActionHook, RewardHook
 from prcli.train.methods.base import EgoContext, LambdaRamp, LambdaSourceLike, Method, MethodConfig
+from prcli.train.schedule import Schedule
 
 if TYPE_CHECKING:
     from prcli.train.ego_vec_env import EgoVecEnv
@@ -30,6 +31,7 @@ class SBPRAdversaryInjection(ActionHook):
         adversaries: for each co-player j, the actor that plays j adversarially to the ego.
         p: injection probability per step, in [0, 1] (the paper sets p = λ).
         greedy: inject the adversary's argmax action (its estimate of the worst action) instead of a draw.
+        schedule: p's factor over the ego's env steps (``cfg.lambda_schedule``; None: 1 throughout).
     """
 
     def __init__(
@@ -39,14 +41,13 @@ class SBPRAdversaryInjection(ActionHook):
         rng: np.random.Generator,
         *,
         greedy: bool = True,
-        ramp_steps: int = 0,
-        ramp_start: int = 0,
+        schedule: Schedule | None = None,
         source: LambdaSourceLike | None = None,
     ) -> None:
         self.adversaries = dict(adversaries)
         self.p = check_lambda(p, upper=1.0, name="SBPR injection probability p (= lambda)")
-        # p's schedule: p throughout by default; 0 before ramp_start; a task floor's λ with a source
-        self.ramp = LambdaRamp(p, ramp_steps, ramp_start, source)
+        # p's schedule: p throughout by default (cfg.lambda_schedule: 0 before its start); a task floor's λ with a source
+        self.ramp = LambdaRamp(p, schedule, source)
         self.rng, self.greedy = rng, greedy
         self.coplayers = np.array(sorted(self.adversaries))
         self.target = np.zeros(0, dtype=int)
@@ -109,8 +110,7 @@ class SBPR(Method):
             cfg.lam,
             ctx.rng,
             greedy=greedy,
-            ramp_steps=cfg.lambda_ramp_steps,
-            ramp_start=cfg.lambda_ramp_start,
+            schedule=cfg.lambda_schedule,
             source=ctx.lambda_source,
         )
         return injection, None
