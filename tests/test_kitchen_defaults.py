@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from prcli.cli import app
-from prcli.configs import find_config
+from prcli.config_files import find_config
 from prcli.io import read_yaml_mapping
 from prcli.train.config import TrainConfig, load_config
 from prcli.train.kitchen_defaults import kitchen_defaults, scaled_kitchen_config

@@ -17,7 +17,7 @@ from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "prcli"
 LAYERS = ["base", "games", "exact", "evaluate", "train", "report", "experiments", "api", "cli"]
-BASE = {"prcli", "prcli.errors", "prcli.io", "prcli.configs"}
+BASE = {"prcli", "prcli.errors", "prcli.io", "prcli.config_files"}
 
 
 def module_name(path: Path) -> str:

@@ -70,7 +70,7 @@ def one_line_usage_errors() -> None:
         see = f" (`{ctx.command_path} --help` lists the options)" if ctx is not None else ""
         err_console.print(f"[bold red]error:[/] {escape(e.format_message())}{see}", highlight=False, soft_wrap=True)
 
-    rich_utils.rich_format_error = one_line
+    rich_utils.rich_format_error = one_line  # type: ignore[assignment]  # same call, looser parameter type
 
 
 def print_table(table: Table) -> None:

@@ -36,7 +36,7 @@ from typing import Annotated, Any, Literal, NamedTuple
 import numpy as np
 from pydantic import Field, ValidationError
 
-from prcli.configs import Strict, find_config, format_validation_error
+from prcli.config_files import Strict, find_config, format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.evaluate.engine import BranchEngine, Mode, deviation_power
 from prcli.exact.power import Aggregate, aggregate_power

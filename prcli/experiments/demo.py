@@ -45,7 +45,7 @@ def solve_small_games(out: Path, log: Log) -> None:
 
 def train_small_game(out: Path, log: Log, lam: float = 0.3) -> str:
     """Baseline, SBPR and PRIM on Larger Attack-Defense; returns the Markdown table (also written to out/table.md)."""
-    from prcli.configs import find_config
+    from prcli.config_files import find_config
     from prcli.exact.solve import solve
     from prcli.games import load_game
     from prcli.io import atomic_write_text

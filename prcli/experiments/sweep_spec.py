@@ -33,7 +33,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from prcli.configs import find_config
+from prcli.config_files import find_config
 from prcli.errors import PrcliError
 from prcli.io import REPO_ROOT, read_yaml_mapping
 from prcli.train.config import TrainConfig, load_config

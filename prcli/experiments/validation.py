@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from prcli.configs import format_validation_error
+from prcli.config_files import format_validation_error
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
 from prcli.exact.solve import TOL, solve

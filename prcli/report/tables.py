@@ -20,7 +20,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from prcli.configs import format_validation_error
+from prcli.config_files import format_validation_error
 from prcli.errors import PrcliError, unknown_choice
 from prcli.io import REPO_ROOT, atomic_write_text
 from prcli.report.run_index import RowRuns

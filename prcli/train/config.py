@@ -8,7 +8,7 @@ from typing import Any, Literal
 import yaml
 from pydantic import ConfigDict, Field, ValidationError, model_validator
 
-from prcli.configs import Strict, find_config, format_validation_error, merge_mappings
+from prcli.config_files import Strict, find_config, format_validation_error, merge_mappings
 from prcli.errors import PrcliError
 from prcli.games import Game, load_game
 from prcli.games.base import KitchenEngine

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from prcli.configs import find_config
+from prcli.config_files import find_config
 from prcli.games import load_game
 from prcli.io import read_yaml_mapping
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from prcli.configs import merge_mappings
+from prcli.config_files import merge_mappings
 from prcli.errors import PrcliError
 from prcli.games import Game
 from prcli.train.config import TrainConfig
