@@ -362,7 +362,10 @@ def plot_curves_cmd(
     game_name: Annotated[str | None, typer.Option("--game", help="The game to draw when the directory holds several.")] = None,
     metric: Annotated[
         str,
-        typer.Option(help="pr_objective (the ground-truth evaluations) or task_return (every iteration's training episodes)."),
+        typer.Option(
+            help="pr_objective (the ground-truth evaluations), task_return (every iteration's training episodes) or "
+            "lambda (a task floor's λ, every iteration)."
+        ),
     ] = "pr_objective",
     force: ForceOpt = False,
 ) -> None:
