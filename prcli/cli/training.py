@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Any, get_type_hints
 
 import typer
 
-from prcli.cli.common import GAME_SPELLINGS, ForceOpt, boundary, config_overrides, console
+from prcli.cli.common import ForceOpt, boundary, config_overrides, console
 from prcli.errors import PrcliError
 from prcli.train.resolve import DEFAULT_ENV, actual_steps, resolve_run_config
 
@@ -184,7 +184,7 @@ class ConfigFlag:
 #: ``prcli train``'s options that set config keys: option, dotted config key, type (and its own words)
 CONFIG_FLAGS = (
     ConfigFlag(
-        "--env", "env", str, note=f"Any of: {GAME_SPELLINGS}.",
+        "--env", "env", str,
         default=f"Default: the config's env; with no --config either, {DEFAULT_ENV} (the flagship kitchen) and its "
         "shipped config.",
     ),

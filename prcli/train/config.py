@@ -61,7 +61,11 @@ class AblationConfig(Strict):
 class TrainConfig(Strict):
     """Everything ``prcli train`` needs; the resolved copy is written to the run directory."""
 
-    env: str = Field("larger_attack_defense", description="Game name in envs/ or path to a game file.")
+    env: str = Field(
+        "larger_attack_defense",
+        description="The game: a name in envs/ or a game file's path, overcooked:LAYOUT, or module:factory "
+        "(a PettingZoo ParallelEnv).",
+    )
     method: MethodName = Field(
         "prim", description="Training method: " + "; ".join(f"{m.name}, {m.summary}" for m in REGISTRY.values())
     )
