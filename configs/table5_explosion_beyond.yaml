@@ -70,3 +70,16 @@ rows:
     # Measured (5 seeds): it does. Task 128 ± 24 (Table 5's baseline: 68 ± 59), team power 5,884 ± 1,906 determinised,
     # at most 4,934 per chef stochastic (Table 5's baseline seed 2, which never stopped exploding: 5e5-7e5). Up to
     # step 604,800 each run is the PRIM row's of the same seed (λ = 0 there): all 5 match it evaluation for evaluation.
+  # The task floor (docs/methods.md, "The task floor"), as in Close-Pot-Far-Pot's floor row: no λ chosen by hand. The
+  # team keeps 0.9 of the same curriculum's baseline task (baseline_penalty_late's 5 seeds, mean 128); the penalty
+  # starts at half the run; the config's λ (1e-4) is only the λ the evaluation scores at.
+  prim_exact_floor0.9_vs_baseline_penalty_late:
+    display: PRIM, exact power, task floor 0.9 of the baseline's task, explosion penalty from a quarter
+    method: prim
+    power_estimator: ground_truth
+    exact_power_fraction: 0.25
+    lambda_ramp_start: 604_800
+    penalty_ramp_start: 302_400
+    penalty_ramp_steps: 302_400
+    task_floor: 0.9
+    task_reference: results/sweeps/table5_explosion_1200k_beyond/baseline_penalty_late__lam0.0001__seed*
