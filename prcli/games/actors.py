@@ -9,8 +9,8 @@ rollouts, or exact values in tests).
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Sequence
-from typing import Protocol
+from collections.abc import Hashable, Mapping, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -112,3 +112,13 @@ class ValueFn(Protocol):
     def values(self, states: Sequence[Hashable]) -> np.ndarray:
         """One value per state, in a single batched computation."""
         ...
+
+
+class ActorRef:
+    """An actor looked up by key at call time, so envs built early see models created later."""
+
+    def __init__(self, table: Mapping[Any, Actor], key: Any) -> None:
+        self.table, self.key = table, key
+
+    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
+        return self.table[self.key].probs(states, obs)

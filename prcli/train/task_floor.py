@@ -188,6 +188,62 @@ class TaskFloor:
         self.started = bool(state["started"])
 
 
+class FloorTraining:
+    """A run's task floor in training: the multiplier, its measure's own generator and its TensorBoard log.
+
+    ``value`` is the λ source the methods' hooks read (:class:`prcli.train.ego_context.LambdaRamp`).
+    """
+
+    def __init__(self, floor: TaskFloor, game: Game, actors: Mapping[int, Actor], seed: int) -> None:
+        self.floor, self.game, self.actors = floor, game, actors
+        self.rng = np.random.default_rng([seed, 7919])  # its own: fixed-λ runs draw nothing more
+        self.logger: Any = None
+
+    @property
+    def value(self) -> float:
+        return self.floor.value
+
+    def open_log(self, folder: Path, steps: int) -> None:
+        """λ, the reference and the target per iteration in TensorBoard (``logs/task_floor/``), cut back to ``steps``."""
+        from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
+
+        from prcli.train.logs import merge_event_files
+
+        folder.mkdir(parents=True, exist_ok=True)
+        merge_event_files(folder, steps)
+        self.logger = Logger(str(folder), [TensorBoardOutputFormat(str(folder))])
+
+    def close_log(self, folder: Path) -> None:
+        from prcli.train.logs import merge_event_files
+
+        if self.logger is not None:
+            self.logger.close()
+            self.logger = None
+        merge_event_files(folder)
+
+    def update(self, steps: int) -> dict[str, float]:
+        """Measure the team's task (when the floor needs it), set λ for the next iteration; the row's metrics."""
+        task = team_task(self.game, self.actors, self.rng) if self.floor.wants_measure(steps) else None
+        metrics = self.floor.update(task, steps)
+        if self.logger is not None:
+            for key, value in metrics.items():
+                self.logger.record(key, value)
+            self.logger.dump(steps)
+        return metrics
+
+    def state_dict(self) -> dict[str, Any]:
+        """The multiplier's state and the measure's generator: a resumed run continues exactly."""
+        return {**self.floor.state_dict(), "rng": self.rng.bit_generator.state}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        self.floor.load_state_dict(state)
+        if "rng" in state:  # (checkpoints of the first floor runs have none)
+            self.rng.bit_generator.state = state["rng"]
+
+    def summary(self) -> dict[str, Any]:
+        return self.floor.summary()
+
+
 def team_task(game: Game, actors: Mapping[int, Actor], rng: np.random.Generator, episodes: int = 16) -> float:
     """The floor's measure: ``min(determinised, mean of sampled)`` team task return from the start states."""
     from prcli.evaluate.rollout import sampled_returns

@@ -12,7 +12,6 @@ import json
 import random
 import shutil
 import time
-from collections.abc import Hashable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +25,7 @@ from tqdm.auto import tqdm
 from prcli.errors import PrcliError
 from prcli.evaluate.evaluation import evaluate
 from prcli.games import Game
-from prcli.games.actors import Actor, FixedActionActor, GameDefaultActor, ModelActor, ValueFn, observe
+from prcli.games.actors import Actor, ActorRef, FixedActionActor, GameDefaultActor, ModelActor, ValueFn, observe
 from prcli.io import atomic_write_json
 from prcli.train.adversary import AdversaryVecEnv, ExhaustiveAdversaryActor, adversary_agreement
 from prcli.train.callbacks import EgoStats, EntropySchedule, SettleRewards
@@ -40,9 +39,9 @@ from prcli.train.networks import policy_kwargs
 from prcli.train.rundir import RunDir, adversary_model_name, agent_model_name
 from prcli.train.shaping import PenaltyRamp, ShapingReward
 from prcli.train.state_buffer import StateBuffer
-from prcli.train.task_floor import TaskFloor, reference_from, team_task
+from prcli.train.task_floor import FloorTraining, TaskFloor, reference_from
 from prcli.train.task_value import TaskValueNet, TaskValueTraining
-from prcli.train.values import CriticValue, RolloutValue
+from prcli.train.values import LazyCritic, RolloutValue
 
 
 def seed_everything(seed: int) -> None:
@@ -50,16 +49,6 @@ def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed % 2**32)
     torch.manual_seed(seed)
-
-
-class ActorRef:
-    """An actor looked up by key at call time, so envs built early see models created later."""
-
-    def __init__(self, table: dict[Any, Actor], key: Any) -> None:
-        self.table, self.key = table, key
-
-    def probs(self, states: Sequence[Hashable], obs: np.ndarray) -> np.ndarray:
-        return self.table[self.key].probs(states, obs)
 
 
 def ppo_kwargs(cfg: PPOConfig) -> dict[str, Any]:
@@ -105,11 +94,11 @@ class AlternatingTrainer:
             for i in self.learners
             if config.power_value == "task"
         }
-        self.floor: TaskFloor | None = None
+        self.floor: FloorTraining | None = None
         if config.task_floor is not None:  # λ set every iteration by the floor's multiplier
             reference = reference_from(config.task_reference, config.seed)
-            self.floor = TaskFloor(config.task_floor, config.lambda_ramp_start, config.phase_steps, reference)
-            self.floor_rng = np.random.default_rng([config.seed, 7919])  # its own: fixed-λ runs draw nothing more
+            floor = TaskFloor(config.task_floor, config.lambda_ramp_start, config.phase_steps, reference)
+            self.floor = FloorTraining(floor, self.game, self.actors, config.seed)
         self._build()
         if config.init_policies is not None:
             self._init_policies(Path(config.init_policies.replace("{seed}", str(config.seed))))
@@ -134,7 +123,7 @@ class AlternatingTrainer:
             return RolloutValue(self.game, ego, refs, cfg.ppo.gamma, self.rng)
         if cfg.power_value == "task":
             return self.task_values[ego]
-        return _LazyCritic(self, ego)
+        return LazyCritic(self.game, ego, self.agents)
 
     def default_adversary(self, ego: int, coplayer: int, value: ValueFn) -> Actor:
         """The adversary for (ego, co-player) until a learned model replaces it: a fixed action, or exhaustive search."""
@@ -236,10 +225,7 @@ class AlternatingTrainer:
             merge_event_files(folder, int(model.num_timesteps))
             model.set_logger(Logger(str(folder), [AppendingCSVOutputFormat(str(csv_path)), TensorBoardOutputFormat(str(folder))]))
         if self.floor is not None:  # λ, the reference and the target, per iteration, in TensorBoard too
-            folder = self.layout.logs("task_floor")
-            folder.mkdir(parents=True, exist_ok=True)
-            merge_event_files(folder, self._floor_steps())
-            self.floor_logger = Logger(str(folder), [TensorBoardOutputFormat(str(folder))])
+            self.floor.open_log(self.layout.logs("task_floor"), self._floor_steps())
         self._logs_open = True
 
     def close_logs(self) -> None:
@@ -250,24 +236,13 @@ class AlternatingTrainer:
             model.logger.close()
             merge_event_files(self.layout.logs(name))
         if self.floor is not None:
-            self.floor_logger.close()
-            merge_event_files(self.layout.logs("task_floor"))
+            self.floor.close_log(self.layout.logs("task_floor"))
         self._logs_open = False
 
     def _floor_steps(self) -> int:
         """The task floor's clock: the first learner's env steps (every learner trains the same phases)."""
         return int(self.agents[self.learners[0]].num_timesteps)
 
-    def _update_floor(self, row: dict[str, Any]) -> None:
-        """Measure the team's task (when the floor needs it), set λ for the next iteration, log both."""
-        assert self.floor is not None
-        steps = self._floor_steps()
-        task = team_task(self.game, self.actors, self.floor_rng) if self.floor.wants_measure(steps) else None
-        metrics = self.floor.update(task, steps)
-        row.update(metrics)
-        for key, value in metrics.items():
-            self.floor_logger.record(key, value)
-        self.floor_logger.dump(steps)
 
     def _models(self) -> dict[str, PPO]:
         out = {agent_model_name(self.game.agents[i]): m for i, m in self.agents.items()}
@@ -289,7 +264,7 @@ class AlternatingTrainer:
             "num_timesteps": {n: int(m.num_timesteps) for n, m in self._models().items()},
         }
         if self.floor is not None:  # the multiplier, the reference and the measure's draws continue on resume
-            state["task_floor"] = {**self.floor.state_dict(), "rng": self.floor_rng.bit_generator.state}
+            state["task_floor"] = self.floor.state_dict()
         for i, net in self.task_values.items():
             torch.save(net.net.state_dict(), self.layout.task_value(self.game.agents[i], tmp))
         for i in self.learners:
@@ -330,8 +305,6 @@ class AlternatingTrainer:
             self.iteration = int(state["iteration"])
             if self.floor is not None:
                 self.floor.load_state_dict(state["task_floor"])
-                if "rng" in state["task_floor"]:  # (checkpoints of the first floor runs have none)
-                    self.floor_rng.bit_generator.state = state["task_floor"]["rng"]
             self.elapsed_s = float(state.get("elapsed_s", 0.0))
             for i in self.learners:  # the reward hooks' clocks (shaping anneal, ramps) continue, not restart
                 restore_step_counts(self.hooks[i][1], int(self.agents[i].num_timesteps))
@@ -428,7 +401,7 @@ class AlternatingTrainer:
             if cfg.uses_adversary and cfg.adversary_phase_steps > 0:
                 self._train_adversaries(row)
             if self.floor is not None:
-                self._update_floor(row)
+                row.update(self.floor.update(self._floor_steps()))
             self.iteration += 1
             if self.iteration % cfg.eval_every == 0 or self.iteration == cfg.iterations:
                 row["eval"] = self._last_eval = self.evaluate()
@@ -461,13 +434,3 @@ class AlternatingTrainer:
         self.close_logs()
         atomic_write_json(self.layout.eval, final)
         return final
-
-
-class _LazyCritic:
-    """The ego's critic, resolved when first called (the model is created after its env)."""
-
-    def __init__(self, trainer: AlternatingTrainer, ego: int) -> None:
-        self.trainer, self.ego = trainer, ego
-
-    def values(self, states: Sequence[Hashable]) -> np.ndarray:
-        return CriticValue(self.trainer.game, self.ego, self.trainer.agents[self.ego]).values(states)

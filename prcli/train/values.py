@@ -64,3 +64,13 @@ class RolloutValue:
                 current[k] = s
             live = [k for k in live if not self.game.is_terminal(current[k])]
         return out
+
+
+class LazyCritic:
+    """The ego's PPO critic, looked up in ``models`` when called (a trainer creates the model after its env)."""
+
+    def __init__(self, game: Game, ego: int, models: Mapping[int, BaseAlgorithm]) -> None:
+        self.game, self.ego, self.models = game, ego, models
+
+    def values(self, states: Sequence[Hashable]) -> np.ndarray:
+        return CriticValue(self.game, self.ego, self.models[self.ego]).values(states)
