@@ -143,6 +143,8 @@ def curves_title(game: str, groups: Sequence[RowRuns], metric: str = "pr_objecti
     lam_text = ", ".join(f"{x:g}" for x in lams) or "?"
     seeds = sorted({len(g.runs) for g in groups})
     over = "/".join(map(str, seeds)) + (" seed" if seeds == [1] else " seeds")
+    if metric == "lambda":  # the floor sets λ; the config's λ is only the evaluations' scoring λ
+        return f"{game}: {METRICS[metric][1]}; mean ± std over {over}"
     return f"{game}: {METRICS[metric][1]} (λ = {lam_text}); mean ± std over {over}"
 
 
@@ -200,7 +202,7 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_
     points = {g.row: row_points(g, metric) for g in groups}
     curves = all_curves(game, groups, metric, points)
     agents = list(dict.fromkeys(a for c in curves.values() for a in c))
-    fig, axes = plt.subplots(1, len(agents), figsize=(5.4 * len(agents), 4.3), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, len(agents), figsize=(max(5.4 * len(agents), 8.0), 4.3), squeeze=False, sharey=True)
     for k, (ax, agent) in enumerate(zip(axes[0], agents, strict=True)):
         for i, g in enumerate(groups):
             c = curves[g.row].get(agent)
@@ -209,15 +211,16 @@ def plot_curves(game: str, groups: list[RowRuns], path: Path, metric: str = "pr_
             color = f"C{i % 10}" if len(groups) <= 10 else plt.get_cmap("tab20")(i % 20)
             ax.plot(c.steps, c.mean, color=color, lw=1.8, marker="o" if len(c.steps) < 15 else None, ms=3, label=g.display)
             ax.fill_between(c.steps, c.mean - c.std, c.mean + c.std, color=color, alpha=0.18, lw=0)
-        ax.set_title(f"Agent {k} ({agent})", fontsize=10)
-        ax.set_xlabel(f"environment steps of {agent}")
+        ax.set_title("the team" if agent == "team" else f"Agent {k} ({agent})", fontsize=10)
+        ax.set_xlabel("environment steps per agent" if agent == "team" else f"environment steps of {agent}")
         ax.xaxis.set_major_formatter(EngFormatter(sep=""))
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel(METRICS[metric][0])
     fig.suptitle(curves_title(game, groups, metric), fontsize=11)
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=9, frameon=False)
-    fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(labels) - 1) // 3), 1, 1))
+    ncol = min(len(labels), 3 if len(agents) > 1 else 1)
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.06 + 0.05 * ((len(labels) - 1) // ncol), 1, 1))
     written = [atomic_write_text(path.with_suffix(".csv"), curves_csv(groups, curves))]  # first: a refusal leaves no figure
     written.append(atomic_write_text(seeds_csv_path(path), curves_seeds_csv(groups, points)))
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
