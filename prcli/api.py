@@ -150,7 +150,8 @@ def load_run(run_dir: str | Path) -> Run:
     """A run directory written by ``prcli train`` (or :func:`train`), with its policies loaded."""
     import json
 
-    from prcli.train.rundir import RunDir, load_run_actors
+    from prcli.train.run_actors import load_run_actors
+    from prcli.train.rundir import RunDir
 
     path = Path(_typed(run_dir, "run_dir", (str, Path), "a run directory's path"))
     cfg, game, actors = load_run_actors(path)

@@ -61,7 +61,7 @@ def eval_cmd(
     from prcli.errors import check_lambda
     from prcli.evaluate.stochastic import ground_truth
     from prcli.io import atomic_write_json
-    from prcli.train.rundir import resolve_actors
+    from prcli.train.run_actors import resolve_actors
 
     if episodes < 1:
         raise PrcliError(f"--episodes must be >= 1, got {episodes}")
@@ -165,7 +165,7 @@ def render_cmd(
     """An episode as PNG frames + GIF, each frame annotated with the step's ground-truth power on each agent."""
     from prcli.io import no_clobber
     from prcli.report.render import render_episode
-    from prcli.train.rundir import resolve_actors
+    from prcli.train.run_actors import resolve_actors
 
     cfg, game, actors = resolve_actors(run_dir, env, None, scripted)
     actors.update(policy_overrides(game, policy))
@@ -203,7 +203,7 @@ def strategy_cmd(
     from prcli.games.overcooked import OvercookedGame
     from prcli.io import atomic_write_json, atomic_write_text, no_clobber
     from prcli.report.run_index import find_runs
-    from prcli.train.rundir import load_run_actors
+    from prcli.train.run_actors import load_run_actors
 
     # any run with saved models: a pilot stopped early has its checkpoint but no eval.json
     records = [r for r in find_runs(path, finished_only=False) if RunDir(r.run_dir).has_models]

@@ -106,13 +106,8 @@ def _load_runs(
 ) -> tuple[Game, list[RunPolicies]]:
     """The game and every run's policies (``--policy`` overrides applied); all runs must share one game."""
     from prcli.games import load_game
-    from prcli.train.rundir import (
-        load_adversaries,
-        load_run_actors,
-        load_run_config,
-        resolve_actors,
-        transfer_actors,
-    )
+    from prcli.train.run_actors import load_adversaries, load_run_actors, resolve_actors, transfer_actors
+    from prcli.train.rundir import load_run_config
 
     if run_dirs and scripted is not None:
         raise PrcliError("--scripted replaces both chefs; give it with --env GAME, not with run directories")

@@ -26,10 +26,9 @@ policies and adversaries in :mod:`prcli.train.run_actors`, its ``eval_stochastic
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -39,8 +38,7 @@ from prcli.train.config import TrainConfig, load_config
 from prcli.train.estimators import get_estimator
 
 if TYPE_CHECKING:
-    from prcli.games import Game
-    from prcli.games.actors import Actor
+    pass
 
 
 @dataclass(frozen=True)
@@ -193,42 +191,3 @@ def checkpoint_progress(run_dir: Path) -> tuple[int, int] | None:
         return int(state["iteration"]), int(state["iterations"])
     except (OSError, ValueError, KeyError, TypeError):
         return None
-
-
-# ---- moved to prcli.train.run_actors ------------------------------------------------------------
-# Kept callable from here, typed, for the callers not yet moved (prcli/api.py, prcli/cli/evaluation.py and
-# prcli/cli/stress.py); each looks its function up when called, so that this module needs nothing of the
-# modules built on it (no import circle). Import them from prcli.train.run_actors instead.
-def _moved(name: str) -> Any:
-    return getattr(importlib.import_module("prcli.train.run_actors"), name)
-
-
-def load_run_actors(run_dir: Path, kitchen_engine: str | None = None) -> tuple[TrainConfig, Game, dict[int, Actor]]:
-    """Moved: :func:`prcli.train.run_actors.load_run_actors`."""
-    return _moved("load_run_actors")(run_dir, kitchen_engine)
-
-
-def load_adversaries(run_dir: Path, game: Game) -> dict[tuple[int, int], Actor]:
-    """Moved: :func:`prcli.train.run_actors.load_adversaries`."""
-    return _moved("load_adversaries")(run_dir, game)
-
-
-def parse_policy_overrides(game: Game, specs: list[str]) -> dict[int, Actor]:
-    """Moved: :func:`prcli.train.run_actors.parse_policy_overrides`."""
-    return _moved("parse_policy_overrides")(game, specs)
-
-
-def transfer_actors(cfg: TrainConfig, trained: Game, actors: dict[int, Actor], game: Game) -> dict[int, Actor]:
-    """Moved: :func:`prcli.train.run_actors.transfer_actors`."""
-    return _moved("transfer_actors")(cfg, trained, actors, game)
-
-
-def resolve_actors(
-    run_dir: Path | None,
-    env: str | None,
-    policy: list[str] | None,
-    scripted: str | None,
-    kitchen_engine: str | None = None,
-) -> tuple[TrainConfig | None, Game, dict[int, Actor]]:
-    """Moved: :func:`prcli.train.run_actors.resolve_actors`."""
-    return _moved("resolve_actors")(run_dir, env, policy, scripted, kitchen_engine)
