@@ -1,0 +1,72 @@
+env: explosion
+method: prim
+lambda: 0.0001
+seed: 3
+total_steps: 1209600
+agent_phase_steps: 13440
+adversary_phase_steps: 4096
+n_envs: 16
+learners: null
+dr_prob: 0.5
+dr_source: deviation
+dr_prob_final: 0.1
+aggregate: mean
+adversary_sampling: greedy
+power_value: critic
+power_estimator: ground_truth
+exact_power_fraction: 0.25
+init_policies: null
+lambda_ramp_steps: 0
+lambda_ramp_start: 604800
+task_floor: 0.9
+task_reference: results/sweeps/table5_explosion_1200k_beyond/baseline_penalty_late__lam0.0001__seed*
+task_value_lambda: 0.0
+eval_every: 4
+eval_episodes: 1
+shaping: 1.0
+shaping_anneal_steps: 241920
+penalty_ramp_steps: 302400
+penalty_ramp_start: 302400
+time_budget_s: null
+time_feature: false
+stop_at_task_reward: null
+threads: 1
+kitchen_engine: fast
+ppo:
+  learning_rate: 0.001
+  n_steps: 105
+  batch_size: 420
+  n_epochs: 4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  ent_coef: 0.01
+  ent_coef_final: 0.005
+  learning_rate_final: 0.0001
+  vf_coef: 0.5
+  target_kl: 0.02
+adversary_ppo:
+  learning_rate: 0.0005
+  n_steps: 16
+  batch_size: 128
+  n_epochs: 4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  ent_coef: 0.01
+  ent_coef_final: null
+  learning_rate_final: null
+  vf_coef: 0.5
+  target_kl: null
+network:
+  arch: mlp
+  hidden:
+  - 128
+  - 128
+ablation:
+  no_adversary: false
+  no_adversary_norm: false
+  no_value_function: false
+  fixed_adversary_action: null
